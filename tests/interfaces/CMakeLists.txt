@@ -1,0 +1,3 @@
+add_subdirectory(registry)
+add_subdirectory(ipc)
+add_subdirectory(node)
