@@ -1,0 +1,16 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace google::protobuf {
+class Message;
+}
+
+namespace felis::ipc {
+
+// Path of the first float/double field holding NaN or Inf, e.g. "joints[3].position";
+// nullopt when every floating-point value is finite. Walks the message by reflection.
+std::optional<std::string> find_non_finite(const google::protobuf::Message& message);
+
+}  // namespace felis::ipc
