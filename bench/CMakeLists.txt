@@ -1,1 +1,1 @@
-# filled in by the owner of bench
+add_subdirectory(ipc)

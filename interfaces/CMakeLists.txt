@@ -21,6 +21,7 @@ target_include_directories(felis_msgs PUBLIC ${FELIS_PROTO_OUT})
 target_link_libraries(felis_msgs PUBLIC protobuf::libprotobuf)
 set_target_properties(felis_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+add_subdirectory(process)
 add_subdirectory(registry)
 add_subdirectory(ipc)
 add_subdirectory(node)

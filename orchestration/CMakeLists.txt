@@ -1,1 +1,1 @@
-# filled in by the owner of orchestration
+add_subdirectory(cli)

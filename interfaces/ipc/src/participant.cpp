@@ -13,6 +13,8 @@
 #include <thread>
 
 #include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -293,6 +295,11 @@ class ReaderListenerBase : public dds::DataReaderListener {
     std::lock_guard lock(callback_mutex_);
     if (closed_) return;
     drain(reader);
+  }
+  // Status mask for the reader: without data_available when a WaitSet thread drains instead.
+  static dds::StatusMask mask(bool listener_drains) {
+    dds::StatusMask m = dds::StatusMask::subscription_matched() << dds::StatusMask::sample_lost();
+    return listener_drains ? m << dds::StatusMask::data_available() : m;
   }
   void close() {
     std::lock_guard lock(callback_mutex_);
@@ -597,10 +604,21 @@ class RawFrameReaderImpl final : public RawFrameReader {
       q.data_sharing().off();
     }
     q.endpoint().history_memory_policy = rtps::PREALLOCATED_MEMORY_MODE;
-    reader_ = p.subscriber->create_datareader(topic, q, &listener_);
+    const bool use_waitset = o.dispatch == FrameDispatch::kWaitSet;
+    reader_ = p.subscriber->create_datareader(topic, q, &listener_, ReaderListenerBase::mask(!use_waitset));
     if (!reader_) throw std::runtime_error("cannot create frame reader on " + topic->get_name());
+    if (use_waitset) {
+      reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
+      waitset_.attach_condition(reader_->get_statuscondition());
+      waitset_.attach_condition(stop_);
+      thread_ = std::thread([this] { wait_loop(); });
+    }
   }
   ~RawFrameReaderImpl() override {
+    if (thread_.joinable()) {
+      stop_.set_trigger_value(true);
+      thread_.join();
+    }
     listener_.close();
     p_.subscriber->delete_datareader(reader_);
   }
@@ -616,9 +634,20 @@ class RawFrameReaderImpl final : public RawFrameReader {
   }
 
  private:
+  void wait_loop() {
+    dds::ConditionSeq active;
+    while (!stop_.get_trigger_value()) {
+      if (waitset_.wait(active, eprosima::fastrtps::Duration_t(1.0)) != ReturnCode_t::RETCODE_OK) continue;
+      listener_.on_data_available(reader_);
+    }
+  }
+
   Participant::Impl& p_;
   FrameListener listener_;
   dds::DataReader* reader_ = nullptr;
+  dds::WaitSet waitset_;
+  dds::GuardCondition stop_;
+  std::thread thread_;
 };
 
 }  // namespace

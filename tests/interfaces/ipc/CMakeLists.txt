@@ -1,7 +1,7 @@
 felis_executable(ipc_test_peer SOURCES ipc_test_peer.cpp LINK felis_ipc)
 
 felis_test(ipc_integration_test SOURCES ipc_integration_test.cpp LINK felis_ipc NETNS TIMEOUT 300)
-target_include_directories(ipc_integration_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/support/include)
+target_link_libraries(ipc_integration_test PRIVATE felis_process)
 target_compile_definitions(ipc_integration_test PRIVATE FELIS_IPC_TEST_PEER="$<TARGET_FILE:ipc_test_peer>")
 add_dependencies(ipc_integration_test ipc_test_peer)
 

@@ -11,13 +11,13 @@
 #include "felis/ipc/channel.h"
 #include "felis/ipc/frame_channel.h"
 #include "felis/ipc/shm_janitor.h"
-#include "felis/testing/child_process.h"
+#include "felis/process/child_process.h"
 #include "felis/v1/sensors.pb.h"
 #include "felis/v1/system.pb.h"
 
 using namespace felis;
 using namespace std::chrono_literals;
-using felis::testing::ChildProcess;
+using felis::process::ChildProcess;
 
 namespace {
 

@@ -80,9 +80,16 @@ class RawFrameReader {
   virtual SubscriberStats stats() const = 0;
 };
 
+// Which thread runs a frame reader's callback.
+enum class FrameDispatch {
+  kListener,  // the middleware's listener thread (on_data_available)
+  kWaitSet,   // a thread of the reader's own, blocked on a WaitSet
+};
+
 struct FrameOptions {
   EndpointOptions endpoint{QosClass::kSensorData};
   FrameDelivery delivery = FrameDelivery::kZeroCopy;
+  FrameDispatch dispatch = FrameDispatch::kListener;
 };
 
 // One DDS domain participant with the felis transport profile. Thread-safe. Endpoints must be

@@ -15,9 +15,9 @@
 
 extern char** environ;
 
-namespace felis::testing {
+namespace felis::process {
 
-// A child process with its stdout on a pipe, for integration tests that need real processes.
+// A child process with its stdout on a pipe (tests, benchmarks and tools that drive real processes).
 class ChildProcess {
  public:
   explicit ChildProcess(std::vector<std::string> argv) {
@@ -109,4 +109,4 @@ class ChildProcess {
   int status_ = -1;
 };
 
-}  // namespace felis::testing
+}  // namespace felis::process

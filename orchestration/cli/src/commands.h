@@ -1,0 +1,36 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace felis::cli {
+
+// Exit codes of every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;  // the command ran and failed (e.g. nothing received)
+inline constexpr int kExitUsage = 2;    // bad arguments
+
+int topic_list(bool as_json);
+
+struct EchoOptions {
+  std::string topic;
+  std::optional<int> count;        // exit after this many messages
+  std::optional<double> timeout_s; // exit (failure if nothing came) after this long
+  bool json = false;               // one JSON document per line instead of text format
+};
+int topic_echo(const EchoOptions& o);
+
+struct HzOptions {
+  std::string topic;
+  double window_s = 5.0;            // rate over the messages of this window
+  std::optional<double> duration_s; // stop after this long
+};
+int topic_hz(const HzOptions& o);
+
+struct NodeListOptions {
+  double listen_s = 2.5;  // heartbeats are 1 Hz: listen a little over two periods
+  bool json = false;
+};
+int node_list(const NodeListOptions& o);
+
+}  // namespace felis::cli

@@ -1,0 +1,110 @@
+// felis: the command line of the felis robot stack.
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "felis/bench/ipc_bench.h"
+#include "felis/ipc/shm_janitor.h"
+
+namespace {
+
+std::filesystem::path self_exe() { return std::filesystem::read_symlink("/proc/self/exe"); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace felis;
+  CLI::App app{"felis: run, inspect and benchmark the felis quadruped stack"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "felis 0.1.0");
+  int rc = cli::kExitOk;
+
+  auto* topic = app.add_subcommand("topic", "Inspect topics of the registry and the live traffic");
+  topic->require_subcommand(1);
+  bool list_json = false;
+  auto* list = topic->add_subcommand("list", "List every topic: name, type, QoS class, nominal rate");
+  list->add_flag("--json", list_json, "One JSON object per topic");
+  list->callback([&] { rc = cli::topic_list(list_json); });
+
+  cli::EchoOptions echo_o;
+  auto* echo = topic->add_subcommand("echo", "Print the messages arriving on a topic");
+  echo->add_option("topic", echo_o.topic, "Topic name, e.g. /sensors/imu")->required();
+  echo->add_option("-n,--count", echo_o.count, "Exit after this many messages (non-zero exit if fewer came)")
+      ->check(CLI::PositiveNumber);
+  echo->add_option("-t,--timeout", echo_o.timeout_s, "Give up after this many seconds")->check(CLI::PositiveNumber);
+  echo->add_flag("--json", echo_o.json, "One JSON document per message instead of protobuf text format");
+  echo->callback([&] { rc = cli::topic_echo(echo_o); });
+
+  cli::HzOptions hz_o;
+  auto* hz = topic->add_subcommand("hz", "Print the receive rate of a topic every second");
+  hz->add_option("topic", hz_o.topic, "Topic name")->required();
+  hz->add_option("-w,--window", hz_o.window_s, "Averaging window in seconds")->capture_default_str()->check(CLI::PositiveNumber);
+  hz->add_option("-d,--duration", hz_o.duration_s, "Stop after this many seconds")->check(CLI::PositiveNumber);
+  hz->callback([&] { rc = cli::topic_hz(hz_o); });
+
+  auto* node = app.add_subcommand("node", "Inspect running nodes");
+  node->require_subcommand(1);
+  cli::NodeListOptions nl_o;
+  auto* node_list = node->add_subcommand("list", "List the nodes that send heartbeats, with state and health");
+  node_list->add_option("--listen", nl_o.listen_s, "Seconds to listen for heartbeats")->capture_default_str()->check(CLI::PositiveNumber);
+  node_list->add_flag("--json", nl_o.json, "One JSON heartbeat per node");
+  node_list->callback([&] { rc = cli::node_list(nl_o); });
+
+  auto* shm = app.add_subcommand("shm", "Shared-memory housekeeping");
+  shm->require_subcommand(1);
+  auto* clean = shm->add_subcommand("clean", "Remove Fast DDS shared-memory files left by crashed processes");
+  clean->callback([&] {
+    const auto r = ipc::sweep_stale_shm();
+    std::cout << "removed " << r.removed.size() << " stale files (" << r.bytes_freed << " bytes), "
+              << r.in_use.size() << " in use kept\n";
+  });
+
+  auto* bench = app.add_subcommand("bench", "Benchmarks (machine-readable JSON lines)");
+  bench->require_subcommand(1);
+  bench::IpcBenchOptions bo;
+  std::vector<std::string> modes;
+  std::string wakeup = "listener";
+  auto* ipc_bench = bench->add_subcommand(
+      "ipc", "IPC latency vs size: zero_copy, shm_copy, udp_loopback, with memcpy and pipe wake-up references");
+  ipc_bench->add_option("--modes", modes, "Subset of zero_copy shm_copy udp_loopback")
+      ->check(CLI::IsMember({"zero_copy", "shm_copy", "udp_loopback"}));
+  ipc_bench->add_option("--sizes", bo.sizes, "Sizes in bytes (64 65536 1838672)")->capture_default_str()
+      ->check(CLI::IsMember({"64", "65536", "1838672"}));
+  ipc_bench->add_option("--rates", bo.rates_hz, "Publishing rates in Hz")->capture_default_str()->check(CLI::Range(1.0, 5000.0));
+  ipc_bench->add_option("--seconds", bo.seconds_per_point, "Measuring time per point")->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
+  ipc_bench->add_option("--wakeup", wakeup, "How the subscriber wakes: listener or waitset")->capture_default_str()
+      ->check(CLI::IsMember({"listener", "waitset"}));
+  ipc_bench->callback([&] {
+    if (!modes.empty()) {
+      bo.modes.clear();
+      for (const auto& m : modes)
+        bo.modes.push_back(m == "zero_copy" ? bench::IpcMode::kZeroCopy
+                           : m == "shm_copy" ? bench::IpcMode::kShmCopy
+                                             : bench::IpcMode::kUdpLoopback);
+    }
+    bo.wakeup = wakeup == "waitset" ? bench::Wakeup::kWaitSet : bench::Wakeup::kListener;
+    bo.self_exe = self_exe();
+    bo.peer_args = {"bench", "ipc-peer"};
+    rc = bench::run_ipc_bench(bo, std::cout, std::cerr);
+  });
+  std::vector<std::string> peer_args;
+  auto* ipc_peer = bench->add_subcommand("ipc-peer", "Subscriber side of `bench ipc` (internal)");
+  ipc_peer->group("");
+  ipc_peer->add_option("args", peer_args)->expected(5);
+  ipc_peer->callback([&] { rc = bench::run_ipc_bench_peer(peer_args); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? cli::kExitOk : cli::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "felis: " << e.what() << "\n";
+    return cli::kExitFailure;
+  }
+  return rc;
+}
