@@ -82,7 +82,7 @@ void sweep_stale_shm_once() {
   std::call_once(once, [] {
     const auto r = sweep_stale_shm();
     if (!r.removed.empty())
-      spdlog::info("ipc: removed {} stale Fast DDS shared-memory files ({:.1f} MB) left by crashed processes",
+      spdlog::info("ipc: removed {} unused Fast DDS shared-memory files ({:.1f} MB) of exited processes",
                    r.removed.size(), static_cast<double>(r.bytes_freed) / 1e6);
   });
 }

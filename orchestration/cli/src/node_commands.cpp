@@ -16,9 +16,8 @@ namespace felis::cli {
 
 namespace {
 
-std::string state_name(v1::LifecycleState s) {
-  std::string n = v1::LifecycleState_Name(s);
-  const std::string prefix = "LIFECYCLE_STATE_";
+// "LIFECYCLE_STATE_ACTIVE" -> "active".
+std::string short_name(std::string n, const std::string& prefix) {
   if (n.rfind(prefix, 0) == 0) n = n.substr(prefix.size());
   for (auto& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return n;
@@ -49,9 +48,9 @@ int node_list(const NodeListOptions& o) {
   }
   std::printf("%-28s %-13s %8s %-16s %10s %8s  %s\n", "NODE", "STATE", "PID", "HOST", "UPTIME_S", "CPU_%", "HEALTH");
   for (const auto& [name, hb] : latest) {
-    std::string health = v1::HealthLevel_Name(hb.health());
+    std::string health = short_name(v1::HealthLevel_Name(hb.health()), "HEALTH_LEVEL_");
     if (!hb.health_message().empty()) health += ": " + hb.health_message();
-    std::printf("%-28s %-13s %8u %-16s %10.1f %8.1f  %s\n", name.c_str(), state_name(hb.state()).c_str(), hb.pid(),
+    std::printf("%-28s %-13s %8u %-16s %10.1f %8.1f  %s\n", name.c_str(), short_name(v1::LifecycleState_Name(hb.state()), "LIFECYCLE_STATE_").c_str(), hb.pid(),
                 hb.host().c_str(), static_cast<double>(hb.uptime_ns()) / 1e9, hb.cpu_percent(), health.c_str());
   }
   // Participants that answer discovery but send no heartbeat (tools, foreign programs).
