@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -565,18 +567,41 @@ class RawFrameWriterImpl final : public RawFrameWriter {
 
 struct OpaqueFrame {};
 
+// EXPERIMENT ONLY
+inline std::int64_t exp_now() { return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+inline bool exp_env(const char* n) { const char* v = std::getenv(n); return v && *v == '1'; }
+struct ExpTrace {
+  std::vector<double> enter, take, total;
+  ~ExpTrace() {
+    if (enter.empty() || !exp_env("FELIS_EXP_TRACE")) return;
+    auto med = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; };
+    std::fprintf(stderr, "TRACE n=%zu enter-sent p50 %.1f us, take p50 %.1f us, cb-sent p50 %.1f\n", enter.size(), med(enter), med(take), med(total));
+  }
+};
+
 class FrameListener final : public ReaderListenerBase {
  public:
   explicit FrameListener(RawFrameCallback cb) : callback_(std::move(cb)) {}
   void drain(dds::DataReader* reader) override {
+    const auto t_enter = exp_now();
     while (true) {
       dds::LoanableSequence<OpaqueFrame> data;
       dds::SampleInfoSeq infos;
       if (reader->take(data, infos, 1) != ReturnCode_t::RETCODE_OK) return;
+      const auto t_take = exp_now();
       const bool loaned = !data.has_ownership();
       for (dds::LoanableCollection::size_type i = 0; i < infos.length(); ++i) {
         if (!infos[i].valid_data) continue;
         const void* sample = data.buffer()[i];
+        {
+          std::int64_t sent;
+          std::memcpy(&sent, sample, 8);
+          if (trace_.enter.size() < 100000) {
+            trace_.enter.push_back((t_enter - sent) / 1e3);
+            trace_.take.push_back((t_take - t_enter) / 1e3);
+            trace_.total.push_back((exp_now() - sent) / 1e3);
+          }
+        }
         callback_(sample, meta_of(infos[i], loaned));
         // With data-sharing the writer may have reused the slot while we read it.
         if (reader->is_sample_valid(sample, &infos[i])) {
@@ -591,6 +616,7 @@ class FrameListener final : public ReaderListenerBase {
 
  private:
   RawFrameCallback callback_;
+  ExpTrace trace_;
 };
 
 class RawFrameReaderImpl final : public RawFrameReader {

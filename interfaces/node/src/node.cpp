@@ -191,6 +191,7 @@ const Params& Node::params() const {
 }
 
 CallbackResult Node::configure_from_options() {
+  config_error_.clear();
   try {
     params_ = options_.config ? load_params(schema_, *options_.config) : defaults(schema_);
   } catch (const ConfigError& e) {
@@ -243,10 +244,9 @@ void Node::publish_transition(const TransitionRecord& r, std::uint64_t request_s
   e.set_to_state(to_proto(r.to));
   e.set_transition(to_proto(r.transition));
   e.set_result(to_proto(r.status));
-  e.set_message(r.message.empty() && !config_error_.empty() && r.transition == Transition::kConfigure &&
-                        r.status != TransitionStatus::kOk
-                    ? config_error_
-                    : r.message);
+  const bool config_refused =
+      r.transition == Transition::kConfigure && r.status != TransitionStatus::kOk && !config_error_.empty();
+  e.set_message(config_refused ? config_error_ : r.message);
   e.set_request_seq(request_seq);
   lifecycle_pub_->publish(e);
 }

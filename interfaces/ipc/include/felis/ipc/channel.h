@@ -37,6 +37,12 @@ const registry::TopicSpec& checked_spec(const registry::TopicSpec& spec) {
   return spec;
 }
 
+// What publish() does with header.stamp_ns.
+enum class Stamp {
+  kNow,   // set it from the publisher's clock (when it has one)
+  kKeep,  // leave the caller's stamp: the time of the measurement, not of sending
+};
+
 // Typed publisher of one protobuf message type on one topic.
 template <ProtobufMessage Msg>
 class Publisher {
@@ -52,11 +58,11 @@ class Publisher {
   Publisher(Participant& participant, const registry::TopicSpec& spec, StampFn stamp = {})
       : Publisher(participant, std::string(checked_spec<Msg>(spec).name), options_for(spec), std::move(stamp)) {}
 
-  // Fills header.seq (per publisher, from 0) and, when zero, header.stamp_ns from the clock.
-  PublishResult publish(Msg& message) {
+  // Fills header.seq (per publisher, from 0) and header.stamp_ns as `stamp` says.
+  PublishResult publish(Msg& message, Stamp stamp = Stamp::kNow) {
     if constexpr (HasHeader<Msg>) {
       message.mutable_header()->set_seq(next_seq_++);
-      if (message.header().stamp_ns() == 0 && stamp_) message.mutable_header()->set_stamp_ns(stamp_());
+      if (stamp == Stamp::kNow && stamp_) message.mutable_header()->set_stamp_ns(stamp_());
     }
     const std::size_t size = message.ByteSizeLong();
     if (size > max_bytes_) return PublishResult::kTooLarge;

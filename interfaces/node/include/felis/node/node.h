@@ -110,8 +110,8 @@ class Node {
   template <ipc::ProtobufMessage Msg>
   class Publisher {
    public:
-    ipc::PublishResult publish(Msg& message) {
-      const auto r = pub_.publish(message);
+    ipc::PublishResult publish(Msg& message, ipc::Stamp stamp = ipc::Stamp::kNow) {
+      const auto r = pub_.publish(message, stamp);
       if (r == ipc::PublishResult::kOk) ++counters_->published;
       return r;
     }

@@ -20,12 +20,15 @@ namespace felis::process {
 // A child process with its stdout on a pipe (tests, benchmarks and tools that drive real processes).
 class ChildProcess {
  public:
-  explicit ChildProcess(std::vector<std::string> argv) {
+  enum class Stderr { kInherit, kMerge };
+
+  explicit ChildProcess(std::vector<std::string> argv, Stderr err = Stderr::kInherit) {
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    if (err == Stderr::kMerge) posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
     std::vector<char*> args;
     for (auto& a : argv) args.push_back(a.data());
     args.push_back(nullptr);
@@ -68,6 +71,15 @@ class ChildProcess {
       if (n <= 0) return std::nullopt;
       buffer_.append(chunk, static_cast<std::size_t>(n));
     }
+  }
+
+  // Everything the child writes until it closes its output (or the timeout passes).
+  std::string read_all(std::chrono::milliseconds timeout) {
+    std::string all;
+    while (auto line = read_line(timeout)) all += *line + "\n";
+    all += buffer_;
+    buffer_.clear();
+    return all;
   }
 
   // Reads lines until one starts with `prefix`; returns it.
