@@ -21,3 +21,8 @@ function(felis_test name)
 endfunction()
 
 add_subdirectory(interfaces)
+add_subdirectory(orchestration)
+
+add_test(NAME readme_node_example_is_the_compiled_example
+  COMMAND ${CMAKE_COMMAND} -DREADME=${CMAKE_SOURCE_DIR}/README.md
+          -DEXAMPLE=${CMAKE_SOURCE_DIR}/examples/minimal_node.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/support/readme_example.cmake)

@@ -1,0 +1,137 @@
+// The felis CLI as users run it: real processes, real DDS, private network namespace.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "felis/process/child_process.h"
+#include "felis/registry/topic_registry.h"
+
+using namespace std::chrono_literals;
+using felis::process::ChildProcess;
+
+namespace {
+
+struct Run {
+  int status;
+  std::string out;
+};
+
+Run felis_cli(std::vector<std::string> args, std::chrono::seconds timeout = 60s) {
+  args.insert(args.begin(), FELIS_CLI);
+  ChildProcess p(args, ChildProcess::Stderr::kMerge);
+  std::string out = p.read_all(timeout);
+  const auto status = p.wait_exit(10s);
+  return {status.value_or(-1), out};
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+}  // namespace
+
+TEST(FelisCli, EverySubcommandHasHelpAndExitsZero) {
+  for (const std::vector<std::string>& cmd :
+       {std::vector<std::string>{}, {"topic"}, {"topic", "list"}, {"topic", "echo"}, {"topic", "hz"}, {"node"},
+        {"node", "list"}, {"shm"}, {"shm", "clean"}, {"bench"}, {"bench", "ipc"}}) {
+    auto args = cmd;
+    args.push_back("--help");
+    const auto r = felis_cli(args);
+    EXPECT_EQ(r.status, 0) << "felis " << ::testing::PrintToString(cmd) << " --help\n" << r.out;
+    EXPECT_NE(r.out.find("Usage:"), std::string::npos) << r.out;
+  }
+}
+
+TEST(FelisCli, MissingSubcommandAndUnknownTopicExitNonZeroWithAClearMessage) {
+  const auto none = felis_cli({});
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.out.find("subcommand"), std::string::npos) << none.out;
+  const auto bad = felis_cli({"topic", "echo", "/no/such/topic", "-n", "1"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("unknown topic '/no/such/topic'"), std::string::npos) << bad.out;
+  const auto bad_count = felis_cli({"topic", "echo", "/clock", "-n", "-3"});
+  EXPECT_EQ(bad_count.status, 2) << bad_count.out;
+}
+
+TEST(FelisCli, TopicListShowsEveryRegistryTopicAndItsJsonFormParses) {
+  const auto text = felis_cli({"topic", "list"});
+  ASSERT_EQ(text.status, 0);
+  for (const auto& t : felis::registry::topics()) EXPECT_NE(text.out.find(std::string(t.name)), std::string::npos) << t.name;
+  const auto json = felis_cli({"topic", "list", "--json"});
+  ASSERT_EQ(json.status, 0);
+  const auto ls = lines(json.out);
+  EXPECT_EQ(ls.size(), felis::registry::topics().size());
+  const std::regex shape(R"(^\{"name":"/[^"]+","type":"[^"]+","encoding":"\w+","qos":"\w+","rate_hz":[0-9.]+,"deadline_ms":\d+,"units":".*"\}$)");
+  for (const auto& l : ls) EXPECT_TRUE(std::regex_match(l, shape)) << l;
+}
+
+TEST(FelisCli, EchoPrintsLiveMessagesAsTextAndJson) {
+  ChildProcess talker({FELIS_TALKER, "--name", "cli_talker"});
+  const auto text = felis_cli({"topic", "echo", "/meso/behavior/walking_provision", "-n", "3", "--timeout", "30"});
+  EXPECT_EQ(text.status, 0) << text.out;
+  std::size_t found = 0;
+  for (auto at = text.out.find("speed_stimulus: 0.5"); at != std::string::npos; at = text.out.find("speed_stimulus: 0.5", at + 1))
+    ++found;
+  EXPECT_EQ(found, 3u) << text.out;
+  const auto json = felis_cli({"topic", "echo", "/meso/behavior/walking_provision", "-n", "1", "--json", "--timeout", "30"});
+  EXPECT_EQ(json.status, 0) << json.out;
+  EXPECT_NE(json.out.find("\"speed_stimulus\":0.5"), std::string::npos) << json.out;
+}
+
+TEST(FelisCli, EchoWithNothingPublishedTimesOutWithFailure) {
+  const auto r = felis_cli({"topic", "echo", "/macro/planner/goal", "-n", "1", "--timeout", "1"});
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("received 0 of 1"), std::string::npos) << r.out;
+}
+
+TEST(FelisCli, EchoShowsZeroCopyCloudFrames) {
+  ChildProcess peer({FELIS_IPC_TEST_PEER, "frames", "/sensors/tof/cloud", "200", "45"});
+  const auto r = felis_cli({"topic", "echo", "/sensors/tof/cloud", "-n", "2", "--timeout", "30"});
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("frame_id: \"base_link\" width: 224 height: 684"), std::string::npos) << r.out;
+}
+
+TEST(FelisCli, HzMeasuresTheTalkersRate) {
+  ChildProcess talker({FELIS_TALKER, "--name", "hz_talker"});
+  const auto r = felis_cli({"topic", "hz", "/meso/behavior/walking_provision", "--duration", "4", "--window", "2"});
+  EXPECT_EQ(r.status, 0) << r.out;
+  const std::regex rate(R"(average rate ([0-9.]+) Hz)");
+  std::smatch m;
+  double last = 0;
+  for (const auto& l : lines(r.out))
+    if (std::regex_search(l, m, rate)) last = std::stod(m[1]);
+  // The talker publishes at 20 Hz (examples/minimal_node.cpp default).
+  EXPECT_NEAR(last, 20.0, 2.0) << r.out;
+}
+
+TEST(FelisCli, NodeListShowsRunningNodesWithTheirState) {
+  ChildProcess talker({FELIS_TALKER, "--name", "listed_talker"});
+  std::this_thread::sleep_for(1500ms);
+  const auto r = felis_cli({"node", "list"});
+  EXPECT_EQ(r.status, 0) << r.out;
+  const std::regex row(R"(listed_talker\s+active\s+\d+)");
+  EXPECT_TRUE(std::regex_search(r.out, row)) << r.out;
+}
+
+TEST(FelisCli, BenchIpcPrintsOneJsonObjectPerLineWithTheRequiredFields) {
+  const auto r = felis_cli({"bench", "ipc", "--modes", "zero_copy", "udp_loopback", "--sizes", "64", "--rates", "100",
+                            "--seconds", "0.5"},
+                           120s);
+  EXPECT_EQ(r.status, 0) << r.out;
+  const std::regex point(
+      R"re(^\{"bench":"ipc","mode":"(zero_copy|udp_loopback|memcpy|pipe_wakeup)","size_bytes":\d+,"rate_hz":[0-9.]+,"p50_us":[0-9.e+-]+,"p99_us":[0-9.e+-]+,"max_us":[0-9.e+-]+,"samples":[1-9]\d*,.*\}$)re");
+  int points = 0;
+  for (const auto& l : lines(r.out)) {
+    if (l.find("\"record\":\"run\"") != std::string::npos) continue;
+    EXPECT_TRUE(std::regex_match(l, point)) << l;
+    ++points;
+  }
+  EXPECT_EQ(points, 1 + 1 + 2);  // memcpy 64 B, pipe at 100 Hz, two modes
+}
