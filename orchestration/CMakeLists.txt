@@ -1,1 +1,2 @@
+add_subdirectory(record)
 add_subdirectory(cli)
