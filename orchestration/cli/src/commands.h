@@ -1,7 +1,9 @@
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace felis::cli {
 
@@ -32,5 +34,17 @@ struct NodeListOptions {
   bool json = false;
 };
 int node_list(const NodeListOptions& o);
+
+struct RecordOptions {
+  std::filesystem::path output = "felis.mcap";
+  std::vector<std::string> topics;   // empty: all
+  std::vector<std::string> exclude;
+  std::optional<double> split_size_mb;
+  std::optional<double> split_duration_s;
+  std::optional<double> duration_s;  // stop after this long; otherwise at SIGINT/SIGTERM
+  int cloud_every_nth = 5;
+  int cloud_point_stride = 4;
+};
+int record(const RecordOptions& o);
 
 }  // namespace felis::cli

@@ -54,6 +54,24 @@ int main(int argc, char** argv) {
   node_list->add_flag("--json", nl_o.json, "One JSON heartbeat per node");
   node_list->callback([&] { rc = cli::node_list(nl_o); });
 
+  cli::RecordOptions rec_o;
+  auto* rec = app.add_subcommand("record", "Record registry topics to an MCAP file (protobuf schemas; Foxglove opens it)");
+  rec->add_option("-o,--output", rec_o.output, "Output file")->capture_default_str();
+  rec->add_option("--topics", rec_o.topics, "Only these topics (default: every registry topic)");
+  rec->add_option("--exclude", rec_o.exclude, "Leave these topics out");
+  rec->add_option("--split-size", rec_o.split_size_mb, "Start a new file past this many MB")->check(CLI::PositiveNumber);
+  rec->add_option("--split-duration", rec_o.split_duration_s, "Start a new file after this many seconds")
+      ->check(CLI::PositiveNumber);
+  rec->add_option("-d,--duration", rec_o.duration_s, "Stop after this many seconds (default: at Ctrl-C)")
+      ->check(CLI::PositiveNumber);
+  rec->add_option("--cloud-every", rec_o.cloud_every_nth, "Keep one ToF cloud frame in N")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  rec->add_option("--cloud-stride", rec_o.cloud_point_stride, "Keep every k-th row and column of a kept frame")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  rec->callback([&] { rc = cli::record(rec_o); });
+
   auto* shm = app.add_subcommand("shm", "Shared-memory housekeeping");
   shm->require_subcommand(1);
   auto* clean = shm->add_subcommand("clean", "Remove Fast DDS shared-memory files left by crashed processes");
