@@ -1,2 +1,3 @@
 add_subdirectory(record)
+add_subdirectory(launch)
 add_subdirectory(cli)

@@ -47,4 +47,12 @@ struct RecordOptions {
 };
 int record(const RecordOptions& o);
 
+struct LaunchCommandOptions {
+  std::filesystem::path stack_file;
+  std::filesystem::path run_dir = "runs/latest";
+  std::optional<double> duration_s;
+};
+// `build_dir` expands ${build_dir} in stack files.
+int launch(const LaunchCommandOptions& o, const std::filesystem::path& build_dir);
+
 }  // namespace felis::cli

@@ -54,6 +54,21 @@ int main(int argc, char** argv) {
   node_list->add_flag("--json", nl_o.json, "One JSON heartbeat per node");
   node_list->callback([&] { rc = cli::node_list(nl_o); });
 
+  cli::LaunchCommandOptions launch_o;
+  auto* launch = app.add_subcommand("launch", "Start a stack file's services in order and supervise them");
+  launch->add_option("stack", launch_o.stack_file, "Stack file (YAML), e.g. orchestration/stacks/minimal.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  launch->add_option("--run-dir", launch_o.run_dir, "Directory for the run's outputs (${run_dir})")->capture_default_str();
+  launch->add_option("-d,--duration", launch_o.duration_s, "Stop after this many seconds (default: at Ctrl-C)")
+      ->check(CLI::PositiveNumber);
+  launch->callback([&] {
+    const char* env = std::getenv("FELIS_BUILD_DIR");
+    // The felis binary lives in <build>/orchestration/cli/.
+    const auto build_dir = env && *env ? std::filesystem::path(env) : self_exe().parent_path().parent_path().parent_path();
+    rc = cli::launch(launch_o, build_dir);
+  });
+
   cli::RecordOptions rec_o;
   auto* rec = app.add_subcommand("record", "Record registry topics to an MCAP file (protobuf schemas; Foxglove opens it)");
   rec->add_option("-o,--output", rec_o.output, "Output file")->capture_default_str();
