@@ -1,3 +1,4 @@
 add_subdirectory(cli)
 add_subdirectory(record)
 add_subdirectory(launch)
+add_subdirectory(deploy)

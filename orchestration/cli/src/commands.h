@@ -55,4 +55,14 @@ struct LaunchCommandOptions {
 // `build_dir` expands ${build_dir} in stack files.
 int launch(const LaunchCommandOptions& o, const std::filesystem::path& build_dir);
 
+struct DeployCommandOptions {
+  std::filesystem::path stack_file;
+  std::filesystem::path output = "deploy";
+  std::string user = "felis";
+  std::filesystem::path state_dir = "/var/lib/felis";
+  std::optional<std::filesystem::path> transport_config;
+  bool per_service = false;
+};
+int deploy(const DeployCommandOptions& o, const std::filesystem::path& felis_exe, const std::filesystem::path& build_dir);
+
 }  // namespace felis::cli

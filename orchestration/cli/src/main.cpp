@@ -14,6 +14,13 @@ namespace {
 
 std::filesystem::path self_exe() { return std::filesystem::read_symlink("/proc/self/exe"); }
 
+// ${build_dir} of stack files: FELIS_BUILD_DIR, else the build tree this felis binary is in
+// (<build>/orchestration/cli/felis).
+std::filesystem::path build_dir() {
+  const char* env = std::getenv("FELIS_BUILD_DIR");
+  return env && *env ? std::filesystem::path(env) : self_exe().parent_path().parent_path().parent_path();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -62,12 +69,18 @@ int main(int argc, char** argv) {
   launch->add_option("--run-dir", launch_o.run_dir, "Directory for the run's outputs (${run_dir})")->capture_default_str();
   launch->add_option("-d,--duration", launch_o.duration_s, "Stop after this many seconds (default: at Ctrl-C)")
       ->check(CLI::PositiveNumber);
-  launch->callback([&] {
-    const char* env = std::getenv("FELIS_BUILD_DIR");
-    // The felis binary lives in <build>/orchestration/cli/.
-    const auto build_dir = env && *env ? std::filesystem::path(env) : self_exe().parent_path().parent_path().parent_path();
-    rc = cli::launch(launch_o, build_dir);
-  });
+  launch->callback([&] { rc = cli::launch(launch_o, build_dir()); });
+
+  cli::DeployCommandOptions deploy_o;
+  auto* deploy = app.add_subcommand("deploy", "Write systemd units that run a stack on the robot PC");
+  deploy->add_option("stack", deploy_o.stack_file, "Stack file (YAML)")->required()->check(CLI::ExistingFile);
+  deploy->add_option("-o,--output", deploy_o.output, "Directory for the unit files")->capture_default_str();
+  deploy->add_option("--user", deploy_o.user, "Service account the units run as")->capture_default_str();
+  deploy->add_option("--state-dir", deploy_o.state_dir, "Working directory; runs go to <state-dir>/runs")
+      ->capture_default_str();
+  deploy->add_option("--transport-config", deploy_o.transport_config, "Transport file (FELIS_TRANSPORT_CONFIG)");
+  deploy->add_flag("--per-service", deploy_o.per_service, "One unit per service instead of one supervisor unit");
+  deploy->callback([&] { rc = cli::deploy(deploy_o, self_exe(), build_dir()); });
 
   cli::RecordOptions rec_o;
   auto* rec = app.add_subcommand("record", "Record registry topics to an MCAP file (protobuf schemas; Foxglove opens it)");
