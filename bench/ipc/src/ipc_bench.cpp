@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -65,13 +66,14 @@ Percentiles summarize(std::vector<double> us) {
 }
 
 std::string json_point(const std::string& mode, std::size_t size, double rate, const Percentiles& p,
-                       std::uint64_t lost, const char* wakeup) {
+                       std::uint64_t lost, const char* wakeup, const char* qos) {
   std::ostringstream o;
   o.precision(6);
   o << "{\"bench\":\"ipc\",\"mode\":\"" << mode << "\",\"size_bytes\":" << size << ",\"rate_hz\":" << rate
     << ",\"p50_us\":" << p.p50_us << ",\"p99_us\":" << p.p99_us << ",\"max_us\":" << p.max_us
     << ",\"samples\":" << p.samples << ",\"lost\":" << lost;
   if (wakeup) o << ",\"wakeup\":\"" << wakeup << "\"";
+  if (qos) o << ",\"qos\":\"" << qos << "\"";
   o << "}";
   return o.str();
 }
@@ -89,10 +91,18 @@ ipc::TransportConfig transport_for(IpcMode m) {
   return c;
 }
 
-ipc::FrameOptions frame_options_for(IpcMode m, Wakeup w) {
+// The peer's last argument carries the wake-up and the QoS: "listener", "waitset",
+// "listener+reliable", "waitset+reliable" (the CLI passes exactly five peer arguments).
+std::string peer_arg(Wakeup w, bool reliable) {
+  return std::string(w == Wakeup::kWaitSet ? "waitset" : "listener") + (reliable ? "+reliable" : "");
+}
+
+ipc::FrameOptions frame_options_for(IpcMode m, Wakeup w, bool reliable) {
   ipc::FrameOptions o;
-  // Reliable keep-last: a point measures delivery, not loss under overload.
-  o.endpoint.qos = ipc::QosClass::kCommand;
+  // Default: the sensor-data class of the frame topics (registry: the ToF cloud), best effort
+  // keep-last 8; the peer counts sequence gaps, so losses show in "lost". Reliable makes every
+  // take() send an ACKNACK to the writer before the callback runs (+50-60 us p50 on a 2-core VM).
+  o.endpoint.qos = reliable ? ipc::QosClass::kCommand : ipc::QosClass::kSensorData;
   o.endpoint.depth = 8;
   o.delivery = m == IpcMode::kZeroCopy ? ipc::FrameDelivery::kZeroCopy : ipc::FrameDelivery::kCopy;
   o.dispatch = w == Wakeup::kWaitSet ? ipc::FrameDispatch::kWaitSet : ipc::FrameDispatch::kListener;
@@ -102,19 +112,22 @@ ipc::FrameOptions frame_options_for(IpcMode m, Wakeup w) {
 std::string topic_for(IpcMode m, std::size_t size) { return std::string("/bench/ipc/") + to_string(m) + "/" + std::to_string(size); }
 
 template <std::size_t N>
-int peer_typed(IpcMode mode, double rate, std::size_t samples, Wakeup wakeup) {
+int peer_typed(IpcMode mode, double rate, std::size_t samples, Wakeup wakeup, bool reliable) {
   ipc::Participant p("bench_ipc_peer", transport_for(mode));
   std::mutex m;
+  std::condition_variable done_cv;
   std::vector<double> latencies;
   latencies.reserve(samples);
   std::uint64_t expected_seq = 0, lost = 0;
-  std::atomic<bool> done{false};
-  ipc::FrameSubscriber<BenchFrame<N>> sub(p, topic_for(mode, N), frame_options_for(mode, wakeup),
+  bool done = false;
+  const auto options = frame_options_for(mode, wakeup, reliable);
+  ipc::FrameSubscriber<BenchFrame<N>> sub(p, topic_for(mode, N), options,
                                           [&](const BenchFrame<N>& f, const ipc::SampleMeta&) {
                                             const auto t = now_ns();
                                             std::lock_guard lock(m);
                                             if (f.header.seq == UINT64_MAX) {
                                               done = true;
+                                              done_cv.notify_one();
                                               return;
                                             }
                                             // Warm-up samples carry bit 62; the count runs on across both.
@@ -126,19 +139,21 @@ int peer_typed(IpcMode mode, double rate, std::size_t samples, Wakeup wakeup) {
                                               latencies.push_back(static_cast<double>(t - f.header.sent_ns) / 1e3);
                                           });
   std::cout << "ready" << std::endl;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(static_cast<double>(samples) / rate + 30.0);
-  while (!done && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  std::lock_guard lock(m);
+  // Blocks without polling: a main thread waking every few ms would compete with the measured
+  // wake-ups on a 2-core machine.
+  const auto timeout = std::chrono::duration<double>(static_cast<double>(samples) / rate + 30.0);
+  std::unique_lock lock(m);
+  done_cv.wait_for(lock, timeout, [&] { return done; });
   std::cout << json_point(to_string(mode), N, rate, summarize(latencies), lost,
-                          wakeup == Wakeup::kWaitSet ? "waitset" : "listener")
+                          wakeup == Wakeup::kWaitSet ? "waitset" : "listener", reliable ? "reliable" : "best_effort")
             << std::endl;
   return 0;
 }
 
 template <std::size_t N>
-int publish_typed(IpcMode mode, double rate, std::size_t samples, int warmup, Wakeup wakeup) {
+int publish_typed(IpcMode mode, double rate, std::size_t samples, int warmup, Wakeup wakeup, bool reliable) {
   ipc::Participant p("bench_ipc_pub", transport_for(mode));
-  ipc::FramePublisher<BenchFrame<N>> pub(p, topic_for(mode, N), frame_options_for(mode, wakeup));
+  ipc::FramePublisher<BenchFrame<N>> pub(p, topic_for(mode, N), frame_options_for(mode, wakeup, reliable));
   if (!pub.wait_for_subscribers(1, std::chrono::seconds(20))) return 2;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
@@ -259,8 +274,10 @@ int run_ipc_bench_peer(const std::vector<std::string>& args) {
   const std::size_t size = std::stoul(args[1]);
   const double rate = std::stod(args[2]);
   const std::size_t samples = std::stoul(args[3]);
-  const Wakeup w = args[4] == "waitset" ? Wakeup::kWaitSet : Wakeup::kListener;
-  return dispatch_size(size, [&](auto n) { return peer_typed<decltype(n)::value>(*mode, rate, samples, w); });
+  const Wakeup w = args[4].starts_with("waitset") ? Wakeup::kWaitSet : Wakeup::kListener;
+  const bool reliable = args[4].ends_with("+reliable");
+  return dispatch_size(size,
+                       [&](auto n) { return peer_typed<decltype(n)::value>(*mode, rate, samples, w, reliable); });
 }
 
 int run_ipc_bench(const IpcBenchOptions& o, std::ostream& out, std::ostream& err) {
@@ -274,13 +291,14 @@ int run_ipc_bench(const IpcBenchOptions& o, std::ostream& out, std::ostream& err
   uname(&u);
   out << "{\"bench\":\"ipc\",\"record\":\"run\",\"host\":\"" << u.nodename << "\",\"kernel\":\"" << u.release
       << "\",\"cpus\":" << std::thread::hardware_concurrency() << ",\"seconds_per_point\":" << o.seconds_per_point
-      << ",\"wakeup\":\"" << (o.wakeup == Wakeup::kWaitSet ? "waitset" : "listener") << "\"}" << std::endl;
+      << ",\"wakeup\":\"" << (o.wakeup == Wakeup::kWaitSet ? "waitset" : "listener") << "\",\"qos\":\""
+      << (o.reliable ? "reliable" : "best_effort") << "\"}" << std::endl;
   for (auto size : o.sizes) {
-    out << json_point("memcpy", size, 0, memcpy_reference(size, 1000), 0, nullptr) << std::endl;
+    out << json_point("memcpy", size, 0, memcpy_reference(size, 1000), 0, nullptr, nullptr) << std::endl;
   }
   for (auto rate : o.rates_hz) {
     const auto n = static_cast<std::size_t>(std::max(50.0, rate * o.seconds_per_point));
-    out << json_point("pipe_wakeup", 8, rate, pipe_reference(rate, n), 0, nullptr) << std::endl;
+    out << json_point("pipe_wakeup", 8, rate, pipe_reference(rate, n), 0, nullptr, nullptr) << std::endl;
   }
   int failures = 0;
   for (auto mode : o.modes) {
@@ -290,8 +308,7 @@ int run_ipc_bench(const IpcBenchOptions& o, std::ostream& out, std::ostream& err
         std::vector<std::string> argv = {o.self_exe.string()};
         argv.insert(argv.end(), o.peer_args.begin(), o.peer_args.end());
         for (const auto& a : {std::string(to_string(mode)), std::to_string(size), std::to_string(rate),
-                              std::to_string(samples),
-                              std::string(o.wakeup == Wakeup::kWaitSet ? "waitset" : "listener")})
+                              std::to_string(samples), peer_arg(o.wakeup, o.reliable)})
           argv.push_back(a);
         process::ChildProcess peer(argv);
         if (!peer.expect_line("ready", std::chrono::seconds(20))) {
@@ -300,7 +317,7 @@ int run_ipc_bench(const IpcBenchOptions& o, std::ostream& out, std::ostream& err
           continue;
         }
         const int rc = dispatch_size(size, [&](auto n) {
-          return publish_typed<decltype(n)::value>(mode, rate, samples, o.warmup_samples, o.wakeup);
+          return publish_typed<decltype(n)::value>(mode, rate, samples, o.warmup_samples, o.wakeup, o.reliable);
         });
         const auto line = peer.expect_line("{", std::chrono::seconds(40));
         if (rc != 0 || !line) {

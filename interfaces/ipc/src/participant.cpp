@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -367,6 +365,8 @@ struct Participant::Impl : public dds::DomainParticipantListener {
 
 namespace {
 
+constexpr std::uint32_t kUdpSocketBufferBytes = 4u * 1024u * 1024u;
+
 rtps::Locator_t udp_locator(const std::string& address) {
   rtps::Locator_t loc;
   loc.kind = LOCATOR_KIND_UDPv4;
@@ -396,6 +396,13 @@ dds::DomainParticipantQos participant_qos(const std::string& name, const Transpo
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = c.udp_interfaces;
     udp->maxInitialPeersRange = c.max_participants_per_host;
+    // A copied 1.8 MB frame leaves as ~29 datagrams of 64 KB back to back; the default 208 KiB
+    // socket buffers drop most of them (measured: best effort lost ~65 % of 1.8 MB frames at
+    // 100 Hz, reliable repaired them in ~40 ms). 4 MiB holds two frames. The kernel silently caps
+    // the request at net.core.rmem_max / wmem_max (Debian default 208 KiB), so hosts that move
+    // large frames over UDP raise those; the memory is used only while datagrams queue.
+    udp->sendBufferSize = kUdpSocketBufferBytes;
+    udp->receiveBufferSize = kUdpSocketBufferBytes;
     t.user_transports.push_back(udp);
     // Explicit unicast metatraffic locators suppress the default multicast ones: discovery is
     // unicast to the initial peers only, so no multicast ever leaves this participant.
@@ -567,41 +574,18 @@ class RawFrameWriterImpl final : public RawFrameWriter {
 
 struct OpaqueFrame {};
 
-// EXPERIMENT ONLY
-inline std::int64_t exp_now() { return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-inline bool exp_env(const char* n) { const char* v = std::getenv(n); return v && *v == '1'; }
-struct ExpTrace {
-  std::vector<double> enter, take, total;
-  ~ExpTrace() {
-    if (enter.empty() || !exp_env("FELIS_EXP_TRACE")) return;
-    auto med = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; };
-    std::fprintf(stderr, "TRACE n=%zu enter-sent p50 %.1f us, take p50 %.1f us, cb-sent p50 %.1f\n", enter.size(), med(enter), med(take), med(total));
-  }
-};
-
 class FrameListener final : public ReaderListenerBase {
  public:
   explicit FrameListener(RawFrameCallback cb) : callback_(std::move(cb)) {}
   void drain(dds::DataReader* reader) override {
-    const auto t_enter = exp_now();
     while (true) {
       dds::LoanableSequence<OpaqueFrame> data;
       dds::SampleInfoSeq infos;
       if (reader->take(data, infos, 1) != ReturnCode_t::RETCODE_OK) return;
-      const auto t_take = exp_now();
       const bool loaned = !data.has_ownership();
       for (dds::LoanableCollection::size_type i = 0; i < infos.length(); ++i) {
         if (!infos[i].valid_data) continue;
         const void* sample = data.buffer()[i];
-        {
-          std::int64_t sent;
-          std::memcpy(&sent, sample, 8);
-          if (trace_.enter.size() < 100000) {
-            trace_.enter.push_back((t_enter - sent) / 1e3);
-            trace_.take.push_back((t_take - t_enter) / 1e3);
-            trace_.total.push_back((exp_now() - sent) / 1e3);
-          }
-        }
         callback_(sample, meta_of(infos[i], loaned));
         // With data-sharing the writer may have reused the slot while we read it.
         if (reader->is_sample_valid(sample, &infos[i])) {
@@ -616,7 +600,6 @@ class FrameListener final : public ReaderListenerBase {
 
  private:
   RawFrameCallback callback_;
-  ExpTrace trace_;
 };
 
 class RawFrameReaderImpl final : public RawFrameReader {

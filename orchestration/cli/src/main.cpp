@@ -125,7 +125,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 600.0));
   ipc_bench->add_option("--wakeup", wakeup, "How the subscriber wakes: listener or waitset")->capture_default_str()
       ->check(CLI::IsMember({"listener", "waitset"}));
+  std::string bench_qos = "best_effort";
+  ipc_bench->add_option("--qos", bench_qos, "Frame QoS: best_effort (the sensor class) or reliable")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"best_effort", "reliable"}));
   ipc_bench->callback([&] {
+    bo.reliable = bench_qos == "reliable";
     if (!modes.empty()) {
       bo.modes.clear();
       for (const auto& m : modes)

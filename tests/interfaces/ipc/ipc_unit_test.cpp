@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <net/if.h>
 #include <sys/mman.h>
 #include <fcntl.h>
 #include <unistd.h>
@@ -101,9 +102,13 @@ TEST(TransportConfig, BadFilesAreRefusedWithFileLineAndKey) {
 
 TEST(NetworkConfinement, RefusesHostNetworkWhenRequired) {
   setenv("FELIS_REQUIRE_NETNS", "1", 1);
+  // The interfaces of this network namespace (/sys/class/net may show the host's).
   bool only_loopback = true;
-  for (const auto& e : fs::directory_iterator("/sys/class/net"))
-    if (e.path().filename() != "lo") only_loopback = false;
+  if (auto* names = if_nameindex()) {
+    for (auto* n = names; n->if_index != 0; ++n)
+      if (std::string(n->if_name) != "lo") only_loopback = false;
+    if_freenameindex(names);
+  }
   if (only_loopback) {
     EXPECT_NO_THROW(ipc::enforce_network_confinement());
   } else {
