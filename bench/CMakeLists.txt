@@ -1,1 +1,3 @@
 add_subdirectory(ipc)
+add_subdirectory(sim_sensors)
+add_subdirectory(sim)

@@ -21,6 +21,7 @@ function(felis_test name)
 endfunction()
 
 add_subdirectory(interfaces)
+add_subdirectory(simulation)
 add_subdirectory(orchestration)
 
 add_test(NAME readme_node_example_is_the_compiled_example

@@ -1,0 +1,5 @@
+# Simulation: worlds, sensor models, scenarios (and the Simbody plant).
+add_subdirectory(world)
+add_subdirectory(sensors)
+add_subdirectory(scenario)
+add_subdirectory(plant)

@@ -1,0 +1,5 @@
+felis_test(sim_ray_scene_test SOURCES ray_scene_test.cpp LINK felis_sim_sensors)
+felis_test(sim_tof_test SOURCES tof_test.cpp LINK felis_sim_sensors felis_sim_scenario)
+target_compile_definitions(sim_tof_test PRIVATE FELIS_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/simulation/scenarios")
+felis_test(sim_lrf_test SOURCES lrf_test.cpp LINK felis_sim_sensors)
+felis_test(sim_imu_foot_test SOURCES imu_foot_test.cpp LINK felis_sim_sensors)
