@@ -176,8 +176,9 @@ int run_sim_bench(const SimBenchOptions& o, std::ostream& out, std::ostream& err
     }
   }
   if (o.parallel > 0) {
-    // N independent episodes at once (the offline optimizers' use): episodes per second.
-    const SimBenchCase c = o.cases.empty() ? SimBenchCase{} : o.cases.front();
+    // N independent episodes at once (the offline optimizers' use): episodes per second, with
+    // the plant's default integrator.
+    const SimBenchCase c{};
     const sim::World world = make_world(o.worlds.empty() ? "flat" : o.worlds.front(), o);
     std::vector<Trajectory> results(o.parallel);
     const auto wall0 = std::chrono::steady_clock::now();

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "felis/bench/ipc_bench.h"
+#include "felis/bench/sim_bench.h"
 #include "felis/ipc/shm_janitor.h"
 
 namespace {
@@ -143,6 +144,26 @@ int main(int argc, char** argv) {
     bo.peer_args = {"bench", "ipc-peer"};
     rc = bench::run_ipc_bench(bo, std::cout, std::cerr);
   });
+  bench::SimBenchOptions so;
+  bool sim_no_reference = false;
+  auto* sim_bench = bench->add_subcommand(
+      "sim", "Plant real-time factor per world, motion and integrator, with error against a reference run");
+  sim_bench->add_option("--worlds", so.worlds, "Subset of flat rough slope")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"flat", "rough", "slope"}));
+  sim_bench->add_option("--motions", so.motions, "Subset of stand trot")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"stand", "trot"}));
+  sim_bench->add_option("--seconds", so.seconds, "Simulated seconds per run")->capture_default_str()->check(CLI::Range(0.1, 600.0));
+  sim_bench->add_option("--parallel", so.parallel, "Also run N trot episodes at once, one thread each")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  sim_bench->add_flag("--no-reference", sim_no_reference, "Skip the accurate reference runs (no error figures)");
+  sim_bench->callback([&] {
+    if (sim_no_reference) so.reference_tolerance = 0;
+    rc = bench::run_sim_bench(so, std::cout, std::cerr);
+  });
+
   std::vector<std::string> peer_args;
   auto* ipc_peer = bench->add_subcommand("ipc-peer", "Subscriber side of `bench ipc` (internal)");
   ipc_peer->group("");

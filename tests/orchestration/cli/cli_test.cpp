@@ -40,7 +40,8 @@ std::vector<std::string> lines(const std::string& s) {
 TEST(FelisCli, EverySubcommandHasHelpAndExitsZero) {
   for (const std::vector<std::string>& cmd :
        {std::vector<std::string>{}, {"topic"}, {"topic", "list"}, {"topic", "echo"}, {"topic", "hz"}, {"node"},
-        {"node", "list"}, {"shm"}, {"shm", "clean"}, {"bench"}, {"bench", "ipc"}}) {
+        {"node", "list"}, {"shm"}, {"shm", "clean"}, {"bench"}, {"bench", "ipc"}, {"bench", "sim"},
+        {"record"}, {"launch"}, {"deploy"}}) {
     auto args = cmd;
     args.push_back("--help");
     const auto r = felis_cli(args);

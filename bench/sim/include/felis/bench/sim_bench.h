@@ -30,7 +30,8 @@ struct SimBenchOptions {
   double reference_tolerance = 1e-8;   // 0: no reference runs, no errors
   std::uint64_t seed = 7;              // rough terrain
   double rough_amplitude = 0.03;       // m
-  int parallel = 0;                    // > 0: also N episodes at once, one thread each
+  int parallel = 0;                    // > 0: also N trot episodes at once, one thread each,
+                                       // first world, default integrator (heun 1 ms)
 };
 
 // One JSON object per line: a run record (host, kernel, cpus, build type, compiler, seed), then
