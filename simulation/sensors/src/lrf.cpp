@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "felis/sim/random.h"
+#include "param_check.h"
 
 namespace felis::sim {
 
@@ -14,16 +15,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kLrfStream = 0x6c7266;  // "lrf"
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void require(bool ok, const char* param, const std::string& expected, double value) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("LrfParams: ") + param + ": expected " + expected + ", got " + fmt(value));
-  }
+  internal::require_param("LrfParams", ok, param, expected, value);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "felis/sim/random.h"
+#include "param_check.h"
 
 namespace felis::sim {
 
@@ -18,17 +19,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kTofStream = 0x746f66;  // "tof"
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void require(bool ok, const char* param, const std::string& expected, double value) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("QuadTofParams: ") + param + ": expected " + expected + ", got " +
-                                fmt(value));
-  }
+  internal::require_param("QuadTofParams", ok, param, expected, value);
 }
 
 }  // namespace
