@@ -375,7 +375,6 @@ void Node::heartbeat_loop(std::stop_token stop) {
     }
     {
       std::lock_guard lock(counters_mutex_);
-      for (auto& refresh : subscriptions_) refresh();
       for (const auto& c : counters_) {
         auto* t = hb.add_topics();
         t->set_topic(c->topic);
@@ -393,14 +392,14 @@ void Node::heartbeat_loop(std::stop_token stop) {
   };
   executor_ping_ns_ = std::chrono::steady_clock::now().time_since_epoch().count();
   auto next = std::chrono::steady_clock::now();
+  std::mutex wait_mutex;
+  std::condition_variable_any wait_cv;
   while (!stop.stop_requested()) {
     executor_.post([this] { executor_ping_ns_ = std::chrono::steady_clock::now().time_since_epoch().count(); });
     send();
     next += options_.heartbeat_period;
-    std::mutex m;
-    std::unique_lock lock(m);
-    std::condition_variable_any cv;
-    cv.wait_until(lock, stop, next, [] { return false; });
+    std::unique_lock lock(wait_mutex);
+    wait_cv.wait_until(lock, stop, next, [] { return false; });
   }
   send();
 }

@@ -93,6 +93,8 @@ class Publisher {
 struct SubscriberOptions {
   // Refuse messages with NaN/Inf in any float or double field.
   bool reject_non_finite = true;
+  // Called (on the middleware thread) for every message that does not parse or is refused.
+  std::function<void()> on_reject;
 };
 
 // Typed subscriber. The callback runs on a middleware thread with a message that is valid only
@@ -134,6 +136,7 @@ class Subscriber {
     message_.Clear();
     if (!message_.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
       raw_->count_rejected(true);
+      if (sub_options_.on_reject) sub_options_.on_reject();
       report("malformed", "payload of " + std::to_string(bytes.size()) + " bytes is not a valid " +
                               Msg::descriptor()->full_name());
       return;
@@ -141,6 +144,7 @@ class Subscriber {
     if (sub_options_.reject_non_finite) {
       if (auto field = find_non_finite(message_)) {
         ++invalid_;
+        if (sub_options_.on_reject) sub_options_.on_reject();
         report("invalid", "field " + *field + " is not finite");
         return;
       }

@@ -69,7 +69,7 @@ struct TopicCounters {
   std::string topic;
   std::atomic<std::uint64_t> published{0};
   std::atomic<std::uint64_t> received{0};
-  std::atomic<std::uint64_t> rejected{0};
+  std::atomic<std::uint64_t> rejected{0};  // refused by validation or by the callback
 };
 
 class Node {
@@ -141,8 +141,11 @@ class Node {
     const auto& spec = registry::require_topic(topic);
     auto counters = counters_for(spec.name);
     auto cb = std::make_shared<std::function<void(const Msg&)>>(std::move(callback));
+    ipc::SubscriberOptions sub_options;
+    sub_options.on_reject = [counters] { ++counters->rejected; };
     auto sub = std::make_unique<ipc::Subscriber<Msg>>(
-        *participant_, spec, [this, cb, counters](const Msg& m, const ipc::SampleMeta&) {
+        *participant_, spec,
+        [this, cb, counters](const Msg& m, const ipc::SampleMeta&) {
           ++counters->received;
           auto copy = std::make_shared<Msg>(m);
           executor_.post([this, cb, copy, counters] {
@@ -153,9 +156,8 @@ class Node {
               logger_->warn("{}: rejected message: {}", counters->topic, e.what());
             }
           });
-        });
-    subscriptions_.push_back(
-        [s = sub.get(), counters] { counters->rejected = s->stats().malformed + s->stats().invalid; });
+        },
+        sub_options);
     return sub;
   }
 
@@ -187,7 +189,6 @@ class Node {
 
   std::mutex counters_mutex_;
   std::vector<std::shared_ptr<TopicCounters>> counters_;
-  std::vector<std::function<void()>> subscriptions_;  // refresh rejected counts
   std::vector<TimerId> timers_;                        // created by create_timer (executor thread only)
 
   std::unique_ptr<ipc::Publisher<v1::Heartbeat>> heartbeat_pub_;
