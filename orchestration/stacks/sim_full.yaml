@@ -55,6 +55,7 @@ services:
     depends_on: [hal_dynamixel, hal_imu, hal_foot]
   - name: attention
     executable: felis_attention
+    config: sim/attention.yaml
     args: [--use-sim-time]
     depends_on: [hal_tof]
   - name: sim

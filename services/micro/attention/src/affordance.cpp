@@ -20,6 +20,39 @@ void require(bool ok, const char* field, const char* rule, double value) {
 
 bool positive(float v) { return std::isfinite(v) && v > 0; }
 
+// Obstacle boxes of `objects` whose x-y gap is below merge_gap, joined until none are; `out` keeps
+// its capacity (objects beyond it are left out, as the segmentation leaves out objects beyond its own).
+void merge_obstacles(const AffordanceParams& prm, const std::vector<DetectedObject>& objects,
+                     std::vector<DetectedObject>& out) {
+  out.clear();
+  for (const DetectedObject& ob : objects)
+    if (ob.label == Label::kObstacle && out.size() < out.capacity()) out.push_back(ob);
+  const auto lo = [](const DetectedObject& o) -> Eigen::Vector3f { return o.position - 0.5f * o.size; };
+  const auto hi = [](const DetectedObject& o) -> Eigen::Vector3f { return o.position + 0.5f * o.size; };
+  for (bool joined = true; joined;) {
+    joined = false;
+    for (std::size_t a = 0; a < out.size() && !joined; ++a) {
+      for (std::size_t b = a + 1; b < out.size(); ++b) {
+        const Eigen::Vector3f la = lo(out[a]), ha = hi(out[a]), lb = lo(out[b]), hb = hi(out[b]);
+        const float gap_x = std::max(la.x() - hb.x(), lb.x() - ha.x());
+        const float gap_y = std::max(la.y() - hb.y(), lb.y() - ha.y());
+        if (gap_x > prm.merge_gap || gap_y > prm.merge_gap) continue;
+        const Eigen::Vector3f l = la.cwiseMin(lb), h = ha.cwiseMax(hb);
+        DetectedObject& m = out[a];
+        m.position = 0.5f * (l + h);
+        m.size = h - l;
+        m.height = std::max(m.height, out[b].height);
+        m.nodes += out[b].nodes;
+        m.density = static_cast<float>(m.nodes) / std::max(m.size.prod(), 1e-9f);
+        out[b] = out.back();
+        out.pop_back();
+        joined = true;
+        break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void AffordanceParams::validate() const {
@@ -33,6 +66,7 @@ void AffordanceParams::validate() const {
   require(std::isfinite(min_pair_sine) && min_pair_sine >= 0 && min_pair_sine < 1, "min_pair_sine", "must be in [0, 1)",
           min_pair_sine);
   require(positive(track_gate), "track_gate", "must be > 0 m", track_gate);
+  require(std::isfinite(merge_gap) && merge_gap >= 0, "merge_gap", "must be >= 0 m", merge_gap);
   require(track_timeout_ns >= 0, "track_timeout_ns", "must be >= 0 ns", static_cast<double>(track_timeout_ns));
   require(max_spheres >= 0, "max_spheres", "must be >= 0", max_spheres);
   require(max_obstacles >= 0, "max_obstacles", "must be >= 0", max_obstacles);
@@ -63,19 +97,23 @@ AffordanceState::AffordanceState(const GngParams& gng, const AffordanceParams& p
   members.reserve(n);
   attention.reserve(n);
   obstacles.reserve(static_cast<std::size_t>(params.max_obstacles));
+  merged.reserve(64);
   neck_target = params.neck.theta_off;
 }
 
 float neck_rate(const NeckParams& neck, float theta, const Eigen::Vector3f* target) {
+  // The law in the nose-up angle phi = -theta: neck_pitch turns about +y (felis_cat.yaml), so a
+  // positive joint angle lowers the nose (REP-103).
+  const float phi = -theta, phi_off = -neck.theta_off;
   float m_y = neck.m_off;
   if (target) {
     const Eigen::Vector3f d = *target - neck.pivot;
     const float elevation = std::atan2(d.z(), std::hypot(d.x(), d.y()));
-    const float axis = theta - neck.view_pitch;
+    const float axis = phi - neck.view_pitch;
     m_y = -(elevation - axis) / neck.half_fov;  // image rows grow downwards
   }
   const float m = neck.m_off - m_y;
-  return neck.rate * std::tanh((neck.theta_off - theta) + m * m * m) * std::pow(0.5f, theta * theta);
+  return -neck.rate * std::tanh((phi_off - phi) + m * m * m) * std::pow(0.5f, phi * phi);
 }
 
 int attention_spheres(const AffordanceState& state, std::span<AttentionSphere> out) {
@@ -166,10 +204,10 @@ AffordanceStats affordance_step(const AffordanceParams& prm, const GngState& gng
   if (static_cast<int>(st.attention.size()) > prm.max_spheres) st.attention.resize(static_cast<std::size_t>(prm.max_spheres));
   stats.attended = static_cast<int>(st.attention.size());
 
-  // Obstacles in the pathway, tracked by nearest centre (Th. 3.3.2.2).
+  // Obstacles in the pathway, tracked by nearest centre (Th. 3.3.2.2), fragments merged first.
+  merge_obstacles(prm, seg.objects, st.merged);
   for (TrackedObstacle& t : st.obstacles) t.seen = false;
-  for (const DetectedObject& ob : seg.objects) {
-    if (ob.label != Label::kObstacle) continue;
+  for (const DetectedObject& ob : st.merged) {
     TrackedObstacle* best = nullptr;
     float best_d = prm.track_gate;
     for (TrackedObstacle& t : st.obstacles) {

@@ -82,6 +82,10 @@ class Attention : public node::Node {
     s.add_double("gng.cell_size", d(g.cell_size), node::Range::positive(), "m", "Spatial-hash cell");
     s.add_int("gng.max_spheres", g.max_spheres, node::Range::closed(0, 64), "", "Attended spheres used per frame");
     s.add_int("gng.seed", static_cast<std::int64_t>(g.seed), node::Range::at_least(0), "", "Sampling seed");
+    s.add_double_list("gng.roi_min", std::vector<double>{-100, -100, -100}, node::Range::closed(-100, 100), 3, "m",
+                      "Region of interest, lower corner in the cloud frame: points outside are not sampled");
+    s.add_double_list("gng.roi_max", std::vector<double>{100, 100, 100}, node::Range::closed(-100, 100), 3, "m",
+                      "Region of interest, upper corner");
     s.add_double("segmentation.psi", d(sg.psi), node::Range::positive(), "rad", "Facets join below this angle (Eq. 3.3)");
     s.add_double("segmentation.region_angle", d(sg.region_angle), node::Range::positive(), "rad", "And within this of the region's mean normal");
     s.add_double("segmentation.slope_limit", d(sg.slope_limit), node::Range::closed(0, 1.5708), "rad", "Steepest walkable slope");
@@ -98,6 +102,7 @@ class Attention : public node::Node {
     s.add_double("affordance.max_radius", d(af.max_radius), node::Range::positive(), "m", "Largest sphere");
     s.add_double("affordance.min_pair_sine", d(af.min_pair_sine), node::Range::closed(0, 1), "", "Near-collinear edge pairs left out of Eq. 3.25");
     s.add_double("affordance.track_gate", d(af.track_gate), node::Range::positive(), "m", "Obstacle track association distance");
+    s.add_double("affordance.merge_gap", d(af.merge_gap), node::Range::at_least(0), "m", "Obstacle boxes closer than this are one");
     s.add_double("affordance.track_timeout", static_cast<double>(af.track_timeout_ns) * 1e-9, node::Range::positive(), "s", "A track unseen this long is dropped");
     s.add_int("affordance.max_spheres", af.max_spheres, node::Range::closed(0, 64), "", "Spheres fed back (<= gng.max_spheres)");
     s.add_int("affordance.max_obstacles", af.max_obstacles, node::Range::closed(1, 1024), "", "Tracked obstacles");
@@ -145,6 +150,7 @@ class Attention : public node::Node {
     g.g_max = i("gng.g_max"), g.alpha = f("gng.alpha"), g.beta = f("gng.beta"), g.chi = f("gng.chi"), g.k = f("gng.k");
     g.max_nodes = i("gng.max_nodes"), g.strength_gain = f("gng.strength_gain"), g.strength_softness = f("gng.strength_softness");
     g.cell_size = f("gng.cell_size"), g.max_spheres = i("gng.max_spheres"), g.seed = static_cast<std::uint64_t>(p.get_int("gng.seed"));
+    g.roi_min = vec3(p.get_double_list("gng.roi_min")), g.roi_max = vec3(p.get_double_list("gng.roi_max"));
     auto& sg = prm.segmentation;
     sg.psi = f("segmentation.psi"), sg.region_angle = f("segmentation.region_angle");
     sg.slope_limit = f("segmentation.slope_limit"), sg.slope_tolerance = f("segmentation.slope_tolerance");
@@ -156,6 +162,7 @@ class Attention : public node::Node {
     af.min_non_h_nodes = i("affordance.min_non_h_nodes"), af.attention_margin = f("affordance.attention_margin");
     af.min_radius = f("affordance.min_radius"), af.max_radius = f("affordance.max_radius");
     af.min_pair_sine = f("affordance.min_pair_sine"), af.track_gate = f("affordance.track_gate");
+    af.merge_gap = f("affordance.merge_gap");
     af.track_timeout_ns = static_cast<std::int64_t>(p.get_double("affordance.track_timeout") * 1e9);
     af.max_spheres = i("affordance.max_spheres"), af.max_obstacles = i("affordance.max_obstacles");
     af.up = up, af.viewpoint = viewpoint, af.pathway = pathway;
@@ -323,7 +330,7 @@ class Attention : public node::Node {
     const auto t2 = std::chrono::steady_clock::now();
     att::affordance_step(prm.affordance, st.gng, st.segmentation, st.affordance, in);
     st.n_spheres = att::attention_spheres(st.affordance, st.spheres);
-    if (rungs_enabled_) att::rung_step(*rung_params_, st.gng, st.affordance, *rungs_);
+    if (rungs_enabled_) att::rung_step(*rung_params_, st.gng, st.affordance, *rungs_, &st.segmentation);
     const auto t3 = std::chrono::steady_clock::now();
 
     const std::string frame_id(frame.header.frame_id, strnlen(frame.header.frame_id, sizeof frame.header.frame_id));
@@ -453,6 +460,8 @@ class Attention : public node::Node {
         g->set_age(r.age);
         g->set_confidence(std::clamp(r.age / age_max, 0.0f, 1.0f));
         g->set_detected(r.detected);
+        set_vec(g->mutable_safe_start(), r.safe_start);
+        set_vec(g->mutable_safe_end(), r.safe_end);
         g->set_safe(r.safe);
       }
     }

@@ -337,6 +337,9 @@ void GngParams::validate() const {
           strength_softness);
   require(cell_size > 0 && std::isfinite(cell_size), "cell_size", "must be finite and > 0 m", cell_size);
   require(max_spheres >= 0, "max_spheres", "must be >= 0", max_spheres);
+  for (int a = 0; a < 3; ++a)
+    require(!std::isnan(roi_min[a]) && !std::isnan(roi_max[a]) && roi_min[a] < roi_max[a], "roi",
+            "min must be below max on every axis", roi_max[a] - roi_min[a]);
 }
 
 GngState::GngState(const GngParams& params) {
@@ -401,7 +404,9 @@ GngStepStats gng_step(const GngParams& p, GngState& st, std::span<const ipc::Poi
   const auto n_points = static_cast<std::uint32_t>(std::min<std::size_t>(cloud.size(), st.valid.capacity()));
   for (std::uint32_t i = 0; i < n_points; ++i) {
     const auto& q = cloud[i];
-    if (!finite(q)) continue;
+    if (!finite(q) || q.x < p.roi_min.x() || q.x > p.roi_max.x() || q.y < p.roi_min.y() || q.y > p.roi_max.y() ||
+        q.z < p.roi_min.z() || q.z > p.roi_max.z())
+      continue;
     st.valid.push_back(i);
     for (const auto& s : st.spheres) {
       const float dx = q.x - s.center.x(), dy = q.y - s.center.y(), dz = q.z - s.center.z();

@@ -121,6 +121,29 @@ void describe(const RungParams& p, const AxisFit& f, Rung& r) {
   r.grasp_direction = n.norm() > 1e-6f ? Eigen::Vector3f(-n.normalized()) : Eigen::Vector3f::Zero();
   r.evaluation = evaluation(f, r.length());
   r.safe = r.length() >= 2 * p.end_margin + p.tightness;
+  r.safe_start = r.safe ? Eigen::Vector3f(r.start + p.end_margin * dir) : r.start;
+  r.safe_end = r.safe ? Eigen::Vector3f(r.end - p.end_margin * dir) : r.end;
+}
+
+// A bar from a to b lies on the tracked rung `o`: about parallel, near its axis line, and
+// overlapping it or within merge_distance of its ends (two halves of one bar are one rung).
+bool same_bar(const RungParams& p, const Rung& o, const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const Eigen::Vector3f od = (o.end - o.start).normalized();
+  if (std::abs(od.dot((b - a).normalized())) < 0.9f) return false;
+  const Eigen::Vector3f mid = 0.5f * (a + b) - o.start;
+  if ((mid - mid.dot(od) * od).norm() >= p.merge_distance) return false;
+  const float ta = (a - o.start).dot(od), tb = (b - o.start).dot(od);
+  return std::max(ta, tb) >= -p.merge_distance && std::min(ta, tb) <= o.length() + p.merge_distance;
+}
+
+// Grows `o` along its axis to cover the bar from a to b.
+void absorb(Rung& o, const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const Eigen::Vector3f od = (o.end - o.start).normalized();
+  const Eigen::Vector3f origin = o.start;
+  const float ta = (a - origin).dot(od), tb = (b - origin).dot(od);
+  const float t0 = std::min({0.0f, ta, tb}), t1 = std::max({o.length(), ta, tb});
+  o.start = origin + t0 * od;
+  o.end = origin + t1 * od;
 }
 
 // A rung is about level (a ladder's rungs); a chain of nodes between two rungs is not.
@@ -166,7 +189,8 @@ RungState::RungState(const GngParams& gng, const RungParams& params) {
   rng = params.seed * 0x9E3779B97F4A7C15ULL + 1;
 }
 
-RungStats rung_step(const RungParams& p, const GngState& gng, const AffordanceState& aff, RungState& st) {
+RungStats rung_step(const RungParams& p, const GngState& gng, const AffordanceState& aff, RungState& st,
+                    const SegmentationState* seg) {
   RungStats stats;
   std::int32_t tag = 1;
   const auto next_tag = [&] {
@@ -195,6 +219,17 @@ RungStats rung_step(const RungParams& p, const GngState& gng, const AffordanceSt
                       r.length() >= p.min_length && level_enough(p, r);
     r.age = std::min(p.age_max, r.age + (pass ? 1.0f : -1.0f));
   }
+  // Two tracks corrected onto the same bar: the younger one goes.
+  for (std::size_t i = 0; i < st.rungs.size(); ++i) {
+    for (std::size_t j = 0; j < st.rungs.size(); ++j) {
+      Rung& a = st.rungs[i];
+      Rung& b = st.rungs[j];
+      if (i == j || a.age < 0 || b.age < 0 || b.age > a.age || (b.age == a.age && j < i)) continue;
+      if (!same_bar(p, a, b.start, b.end)) continue;
+      absorb(a, b.start, b.end);
+      b.age = -1;
+    }
+  }
   const auto before = st.rungs.size();
   std::erase_if(st.rungs, [](const Rung& r) { return r.age < 0; });
   stats.removed = static_cast<int>(before - st.rungs.size());
@@ -202,7 +237,9 @@ RungStats rung_step(const RungParams& p, const GngState& gng, const AffordanceSt
   // New candidates from random pairs of strong nodes (Alg. 14 lines 6-9, Alg. 15).
   st.strong.clear();
   for (int s = 0; s < static_cast<int>(gng.nodes.size()); ++s) {
-    if (gng.nodes[s].alive && gng.nodes[s].strength >= p.min_strength) st.strong.push_back(s);
+    if (!gng.nodes[s].alive || gng.nodes[s].strength < p.min_strength) continue;
+    if (seg && (seg->node_label[s] == Label::kWall || seg->node_label[s] == Label::kSafeGround)) continue;
+    st.strong.push_back(s);
   }
   const auto n_strong = static_cast<std::uint32_t>(st.strong.size());
   for (int c = 0; c < p.candidates_per_frame && n_strong >= 2; ++c) {
@@ -221,14 +258,7 @@ RungStats rung_step(const RungParams& p, const GngState& gng, const AffordanceSt
     if (r.length() < p.min_length) continue;
     describe(p, f, r);
     if (r.evaluation < p.lambda_theta || r.diameter > p.tightness || !level_enough(p, r)) continue;  // Eq. 3.8 / 5.35
-    bool known = false;
-    const Eigen::Vector3f mid = 0.5f * (r.start + r.end);
-    for (const Rung& o : st.rungs) {
-      const Eigen::Vector3f od = (o.end - o.start).normalized();
-      const Eigen::Vector3f rel = mid - o.start;
-      const float t = std::clamp(rel.dot(od), 0.0f, o.length());
-      if ((rel - t * od).norm() < p.merge_distance && std::abs(od.dot(dir)) > 0.9f) known = true;
-    }
+    const bool known = std::any_of(st.rungs.begin(), st.rungs.end(), [&](const Rung& o) { return same_bar(p, o, r.start, r.end); });
     if (known || static_cast<int>(st.rungs.size()) >= p.max_rungs) continue;
     r.id = st.next_id++;
     r.age = p.age_initial;

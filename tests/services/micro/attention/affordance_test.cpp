@@ -206,8 +206,8 @@ TEST(NeckLaw, LooksDownAtAttentionBelowTheViewCentreAndUpAtAttentionAbove) {
   NeckParams n;
   const Eigen::Vector3f below = n.pivot + Eigen::Vector3f(1.0f, 0, -1.0f);
   const Eigen::Vector3f above = n.pivot + Eigen::Vector3f(1.0f, 0, 0.3f);
-  EXPECT_LT(neck_rate(n, 0.0f, &below), 0.0f);  // nose down (negative neck_pitch)
-  EXPECT_GT(neck_rate(n, 0.0f, &above), 0.0f);
+  EXPECT_GT(neck_rate(n, 0.0f, &below), 0.0f);  // nose down: positive neck_pitch (about +y)
+  EXPECT_LT(neck_rate(n, 0.0f, &above), 0.0f);
 }
 
 TEST(NeckLaw, ReturnsToTheDefaultAngleWithoutAttentionAndSlowsWithDeflection) {

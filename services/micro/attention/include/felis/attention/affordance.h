@@ -44,6 +44,9 @@ struct AffordanceParams {
   float max_radius = 0.8f;         // m
   float min_pair_sine = 0.2f;      // neighbour pairs closer to collinear are left out of Eq. 3.25
   float track_gate = 0.2f;         // m, a detection this close to a track continues it
+  // m: obstacle boxes closer than this (in x, y) are one obstacle; a low cuboid seen through a
+  // sparse graph segments into pieces, and no paw fits between them anyway.
+  float merge_gap = 0.06f;
   std::int64_t track_timeout_ns = 500'000'000;  // a track unseen this long is dropped
   int max_spheres = 4;
   int max_obstacles = 16;
@@ -80,6 +83,7 @@ struct AffordanceState {
   std::vector<std::int32_t> stack, members;  // scratch
   std::vector<Attention> attention;          // this frame's attended spheres (fed back)
   std::vector<TrackedObstacle> obstacles;    // tracks, nearest first
+  std::vector<DetectedObject> merged;        // scratch: this frame's obstacles after merge_gap
   std::uint32_t next_track_id = 1;
   float neck_target = 0;                     // rad
   float neck_rate = 0;                       // rad/s

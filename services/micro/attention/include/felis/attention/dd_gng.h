@@ -17,6 +17,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <utility>
 #include <vector>
@@ -51,6 +52,11 @@ struct GngParams {
   float strength_softness = 0.2f;  // width of the membership's edge, fraction of the radius
   float cell_size = 0.08f;   // m, edge of the spatial-hash cells (about the node spacing)
   int max_spheres = 4;       // attended spheres used per frame (further ones are ignored)
+  // Region of interest, an axis-aligned box in the cloud's frame: points outside it are not
+  // sampled (as dropouts), so the node budget covers what the legs can reach rather than the
+  // sensor's whole 4 m range. Unbounded by default.
+  Eigen::Vector3f roi_min = Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity());
+  Eigen::Vector3f roi_max = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
   std::uint64_t seed = 1;    // sampling and initial nodes
 
   // Throws std::invalid_argument naming the field, the rule and the value.

@@ -17,16 +17,19 @@
 
 #include "felis/attention/affordance.h"
 #include "felis/attention/dd_gng.h"
+#include "felis/attention/surfaces.h"
 
 namespace felis::attention {
 
 struct RungParams {
   float min_strength = 1.5f;      // nodes at least this strong (attended) are candidates ("vital")
-  float lambda_theta = 20.0f;     // 1/m: Theta threshold (Eq. 3.8 / 5.35)
+  // 1/m: Theta threshold (Eq. 3.8 / 5.35; the thesis gives no value): a 0.45 m rung seen by the
+  // quad ToF head at 1.5 m has c_i 25-55 and c_o 1-8, a wall strip between rungs falls below.
+  float lambda_theta = 8.0f;
   float min_length = 0.15f;       // m, shortest axis
   float max_length = 0.6f;        // m, longest axis (rung length plus margin)
   float inlier_radius = 0.025f;   // m, nodes this close to the axis are inliers (c_i)
-  float outlier_radius = 0.08f;   // m, nodes between the radii are outliers (c_o)
+  float outlier_radius = 0.05f;   // m, nodes between the radii are outliers (c_o)
   float tightness = 0.06f;        // m, l_max: thickest tube the paw / gripper closes around
   float correction_gain = 0.5f;   // epsilon of Eq. 3.12-3.13 / 5.38-5.39
   float merge_distance = 0.05f;   // m, a new axis this close to a tracked one is the same rung
@@ -56,6 +59,10 @@ struct Rung {
   float age = 0;
   bool detected = false;  // age > lambda_g2
   bool safe = false;      // long enough for a grasp zone between the end margins
+  // The safe grasp zone: the axis without end_margin at each end (the unsafe zones); equal to
+  // start / end when the rung is not safe.
+  Eigen::Vector3f safe_start = Eigen::Vector3f::Zero();
+  Eigen::Vector3f safe_end = Eigen::Vector3f::Zero();
   float length() const { return (end - start).norm(); }
 };
 
@@ -76,7 +83,9 @@ struct RungStats {
   int detected = 0;    // rungs with age > lambda_g2
 };
 
+// With `segmentation`, nodes on large surfaces (labelled wall or safe ground) are no candidates:
+// a strip of wall seen between two rungs is a line of nodes too, but not a graspable bar.
 RungStats rung_step(const RungParams& params, const GngState& gng, const AffordanceState& affordance,
-                    RungState& state);
+                    RungState& state, const SegmentationState* segmentation = nullptr);
 
 }  // namespace felis::attention
