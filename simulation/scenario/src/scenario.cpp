@@ -310,7 +310,8 @@ std::string file_stem(const std::string& file) { return std::filesystem::path(fi
 Scenario Parser::document(const YAML::Node& root) {
   if (!root.IsDefined() || root.IsNull()) fail(1, "(document)", "empty: expected a map with seed, duration and world");
   const Map m = as_map(root, "", 1);
-  m.allow({"name", "description", "seed", "duration", "control_period", "world", "start", "goal", "events", "success"});
+  m.allow({"name", "description", "seed", "duration", "control_period", "world", "start", "goal", "events", "success",
+           "walking_provision"});
   Scenario s;
   s.file = file_;
   s.name = m.has("name") ? m.string("name") : file_stem(file_);
@@ -331,6 +332,17 @@ Scenario Parser::document(const YAML::Node& root) {
     }
   }
   if (m.has("success")) s.success = success(m.map("success"), s);
+  if (m.has("walking_provision")) {
+    const Map w = m.map("walking_provision");
+    w.allow({"speed_stimulus", "ramp", "max", "direction"});
+    WalkingProvision p;
+    p.speed_stimulus = w.number_or("speed_stimulus", Range::closed(0, 10), p.speed_stimulus);
+    p.ramp = w.number_or("ramp", Range::closed(-10, 10), p.ramp);
+    p.max = w.number_or("max", Range::closed(0, 10), p.max);
+    p.direction = w.number_or("direction", Range::closed(-1, 1), p.direction);
+    if (p.max < p.speed_stimulus) w.fail("max", fmt(p.max) + " is below speed_stimulus " + fmt(p.speed_stimulus));
+    s.walking_provision = p;
+  }
 
   // Box names are unique in the world, including the boxes the world kind makes itself.
   std::map<std::string, int> names;
@@ -596,6 +608,10 @@ const char* to_string(WorldKind kind) {
     case WorldKind::kLadder: return "ladder";
   }
   return "?";
+}
+
+double WalkingProvision::speed_stimulus_at(double t) const {
+  return std::clamp(speed_stimulus + ramp * t, 0.0, max);
 }
 
 const char* to_string(InjuryKind mode) { return mode == InjuryKind::kLimp ? "limp" : "weak"; }

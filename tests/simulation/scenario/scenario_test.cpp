@@ -344,5 +344,25 @@ TEST(ScenarioEvaluate, LadderGoalNeedsTheUpperFloor) {
   EXPECT_FALSE(before.reached_goal);
 }
 
+TEST(ScenarioParse, WalkingProvisionRampsTheSpeedStimulusUpToItsMaximum) {
+  const Scenario s = parse_scenario(std::string(kMinimal) + "walking_provision: {speed_stimulus: 0.5, ramp: 0.25, max: 1.5}\n",
+                                    "ramp.yaml");
+  ASSERT_TRUE(s.walking_provision);
+  EXPECT_DOUBLE_EQ(s.walking_provision->speed_stimulus_at(0), 0.5);
+  EXPECT_DOUBLE_EQ(s.walking_provision->speed_stimulus_at(2), 1.0);
+  EXPECT_DOUBLE_EQ(s.walking_provision->speed_stimulus_at(9), 1.5);
+  EXPECT_DOUBLE_EQ(s.walking_provision->direction, 0);
+  EXPECT_FALSE(parse_scenario(kMinimal, "none.yaml").walking_provision);
+}
+
+TEST(ScenarioErrors, WalkingProvisionWithABadRangeOrKeyNamesItsLine) {
+  EXPECT_EQ(error_of(std::string(kMinimal) + "walking_provision: {speed_stimulus: 2, max: 1}\n"),
+            "bad.yaml:4: walking_provision.max: 1 is below speed_stimulus 2");
+  EXPECT_EQ(error_of(std::string(kMinimal) + "walking_provision: {speed_stimulus: -1}\n"),
+            "bad.yaml:4: walking_provision.speed_stimulus: -1 out of range [0, 10]");
+  EXPECT_NE(error_of(std::string(kMinimal) + "walking_provision: {speed: 1}\n").find("walking_provision.speed: unknown key"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace felis::sim

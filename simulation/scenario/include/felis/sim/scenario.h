@@ -157,6 +157,18 @@ struct SuccessCriteria {
   std::optional<double> max_heading_drift;  // rad
 };
 
+// The walking provision a locomotion controller is given over the run (`felis sim run --motion
+// locomotion`; in a full stack the behaviour coordination sends it): S_STIM starts at
+// `speed_stimulus` and grows by `ramp` per second up to `max` (Th. 3.2.3.1 sweeps
+// S_STIM = time step / 1200, i.e. 1/6 per second at its ~5 ms steps).
+struct WalkingProvision {
+  double speed_stimulus = 1.0;  // S_STIM at t = 0, >= 0
+  double ramp = 0;              // 1/s
+  double max = 10;              // upper bound of the ramp
+  double direction = 0;         // turning command in [-1, 1]
+  double speed_stimulus_at(double t) const;
+};
+
 struct Scenario {
   std::string file;         // as given to the loader
   std::string name;
@@ -169,6 +181,7 @@ struct Scenario {
   std::optional<Goal> goal;
   std::vector<Event> events;    // sorted by time, file order among equal times
   SuccessCriteria success;
+  std::optional<WalkingProvision> walking_provision;
 };
 
 // Throws ScenarioError (also "<file>:0: (file): cannot open" and YAML syntax errors).
