@@ -116,6 +116,9 @@ void visit(LocomotionParams& p, Visitor&& v) {
            "touchdown ends the swing after the PF burst fell below this (0: off)");
   v.scalar("max_swing_time", p.max_swing_time, Range::positive(), "s", "swing time-out");
   v.scalar("turn_gain", p.turn_gain, Range::closed(-1, 1), "rad", "hip_z per unit direction");
+  v.scalar("turn_kp", p.turn_kp, Range::at_least(0), "s/rad", "turning-rate feedback, proportional");
+  v.scalar("turn_ki", p.turn_ki, Range::at_least(0), "1/rad", "turning-rate feedback, integral (heading hold)");
+  v.scalar("turn_integral_limit", p.turn_integral_limit, Range::at_least(0), "", "largest integral share of direction");
   v.scalar("body_weight", p.body_weight, Range::at_least(0), "N", "0: from the description");
   v.scalar("load_share", p.load_share, Range::closed(0.01, 1), "",
            "F_j = foot force / (load_share body_weight)");

@@ -48,6 +48,12 @@ void validate(const LocomotionParams& p) {
   if (!std::isfinite(p.turn_gain)) {
     throw std::invalid_argument("locomotion: turn_gain: not finite");
   }
+  for (const auto& [v, name] : {std::pair{p.turn_kp, "turn_kp"}, std::pair{p.turn_ki, "turn_ki"},
+                                std::pair{p.turn_integral_limit, "turn_integral_limit"}}) {
+    if (!std::isfinite(v) || v < 0) {
+      throw std::invalid_argument(std::string("locomotion: ") + name + ": " + std::to_string(v) + " (expected >= 0)");
+    }
+  }
   positive(p.load_share, "load_share");
   if (!std::isfinite(p.reference_stiffness) || p.reference_stiffness < 0) {
     throw std::invalid_argument("locomotion: reference_stiffness: " +
@@ -105,6 +111,8 @@ InputCheck check_inputs(const LocomotionModel& m, const LocomotionInputs& in) {
   if (in.speed_stimulus < 0) return {InputStatus::kOutOfRange, "speed_stimulus", -1};
   if (!std::isfinite(in.direction)) return {InputStatus::kNotFinite, "direction", -1};
   if (std::abs(in.direction) > 1) return {InputStatus::kOutOfRange, "direction", -1};
+  if (!std::isfinite(in.turning_rate)) return {InputStatus::kNotFinite, "turning_rate", -1};
+  if (std::isinf(in.yaw_rate)) return {InputStatus::kNotFinite, "yaw_rate", -1};
   if (in.joint_position.size() != m.joint_count) {
     return {InputStatus::kWrongSize, "joint_position", -1};
   }
@@ -162,6 +170,8 @@ void reset_locomotion(const LocomotionModel& m, LocomotionState& s,
   s.pattern = PatternState{};
   s.time = 0;
   s.ticks = 0;
+  s.turn_integral = 0;
+  s.direction = 0;
   s.last_onset.fill(0.0);
   s.cycle_period.fill(0.0);
   for (std::size_t i = 0; i < kLegs; ++i) {
@@ -197,6 +207,15 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     s.legs[i].force = std::max(in.foot_force[i], 0.0) / m.load_unit;
     rg_in.force[i] = s.legs[i].force;
     rg_in.swing[i] = s.legs[i].swing ? 1.0 : 0.0;
+  }
+  s.direction = in.direction;
+  if (std::isfinite(in.yaw_rate) && (p.turn_kp > 0 || p.turn_ki > 0)) {
+    const double e = in.turning_rate - in.yaw_rate;
+    if (p.turn_ki > 0) {
+      const double limit = p.turn_integral_limit / p.turn_ki;
+      s.turn_integral = std::clamp(s.turn_integral + e * dt, -limit, limit);
+    }
+    s.direction = std::clamp(in.direction + p.turn_kp * e + p.turn_ki * s.turn_integral, -1.0, 1.0);
   }
   step_rhythm(p.rhythm, s.rhythm, rg_in);  // Eq. 3.15-3.19
   PatternInputs pf_in;
@@ -287,7 +306,9 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
       s.outputs.joint_target[ju] = std::clamp(m.q_ref[ju] + offset, m.lower[ju], m.upper[ju]);
     };
     hold(lj.hip_x, 0.0);
-    hold(lj.hip_z, p.turn_gain * in.direction * (fore ? 1.0 : -1.0));
+    // Turning (README): the hips turn one way in swing and back in stance, so the stance legs
+    // rotate the body (fore and hind feet sit on opposite sides of their hip_z axes).
+    hold(lj.hip_z, -p.turn_gain * s.direction * (fore ? 1.0 : -1.0) * (leg.swing ? 1.0 : -1.0));
   }
   return s.outputs;
 }

@@ -15,6 +15,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "felis/locomotion/config.h"
 #include "felis/locomotion/controller.h"
 #include "felis/node/node.h"
@@ -206,6 +208,7 @@ class LocomotionService : public node::Node {
     }
     in_.speed_stimulus = wp->speed_stimulus();
     in_.direction = std::clamp(wp->turning_rate() / max_turning_rate_, -1.0, 1.0);
+    in_.turning_rate = wp->turning_rate();
     const InputCheck check = check_inputs(*model_, in_);
     if (!check.ok()) {
       publish_stand(m.header().stamp_ns());
@@ -247,6 +250,12 @@ class LocomotionService : public node::Node {
     }
     in_.roll = roll;
     in_.pitch = pitch;
+    // Yaw rate about the vertical: the gyro's rate turned into the gravity-aligned frame.
+    const Eigen::Quaterniond orientation(w, x, y, z);
+    const auto& g = m.angular_velocity();
+    const double yaw_rate = (orientation * Eigen::Vector3d(g.x(), g.y(), g.z())).z();
+    if (!std::isfinite(yaw_rate)) throw std::invalid_argument("angular velocity not finite");
+    in_.yaw_rate = yaw_rate;
   }
 
   void on_injury(const v1::LegInjury& m) {

@@ -177,17 +177,45 @@ TEST(LocomotionController, StepDoesNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
-TEST(LocomotionController, DirectionTurnsHipZ) {
+TEST(LocomotionController, DirectionTurnsHipZOneWayInStanceAndBackInSwing) {
   const auto& robot = robot_description();
   const LocomotionModel m = make_locomotion_model(robot, LocomotionParams{});
   LocomotionState s = make_locomotion_state(m);
   LocomotionInputs in = standing_inputs(m, 0.5);
   in.direction = 0.5;
   const auto& out = step_locomotion(m, s, in);
-  const auto lf = static_cast<std::size_t>(robot.joint_index("lf_hip_z"));
-  const auto lh = static_cast<std::size_t>(robot.joint_index("lh_hip_z"));
-  EXPECT_NEAR(out.joint_target[lf], m.q_ref[lf] + 0.5 * m.params.turn_gain, 1e-12);
-  EXPECT_NEAR(out.joint_target[lh], m.q_ref[lh] - 0.5 * m.params.turn_gain, 1e-12);
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const auto hip_z = static_cast<std::size_t>(m.legs[i].hip_z);
+    const double sign = (is_fore(i) ? 1.0 : -1.0) * (s.legs[i].swing ? 1.0 : -1.0);
+    EXPECT_NEAR(out.joint_target[hip_z], m.q_ref[hip_z] - sign * 0.5 * m.params.turn_gain, 1e-12) << kLegNames[i];
+  }
+}
+
+TEST(LocomotionController, TurningRateFeedbackSteersAgainstAMeasuredYawRate) {
+  const LocomotionModel m = make_locomotion_model(robot_description(), LocomotionParams{});
+  LocomotionState s = make_locomotion_state(m);
+  LocomotionInputs in = standing_inputs(m, 0.5);
+  // No gyro: the command alone.
+  step_locomotion(m, s, in);
+  EXPECT_DOUBLE_EQ(s.direction, 0.0);
+  // Turning left at 0.2 rad/s while told to go straight: steer right, harder as the error lasts.
+  in.yaw_rate = 0.2;
+  step_locomotion(m, s, in);
+  const double first = s.direction;
+  EXPECT_NEAR(first, -m.params.turn_kp * 0.2 - m.params.turn_ki * 0.2 * m.params.rhythm.dt, 1e-12);
+  for (int k = 0; k < 100; ++k) step_locomotion(m, s, in);
+  EXPECT_LT(s.direction, first);
+  // The integral is bounded (anti wind-up) and the output stays within [-1, 1].
+  for (int k = 0; k < 5000; ++k) step_locomotion(m, s, in);
+  EXPECT_NEAR(s.turn_integral * m.params.turn_ki, -m.params.turn_integral_limit, 1e-9);
+  EXPECT_DOUBLE_EQ(s.direction, std::max(-1.0, -m.params.turn_kp * 0.2 - m.params.turn_integral_limit));
+  // Off when both gains are 0.
+  LocomotionParams off;
+  off.turn_kp = off.turn_ki = 0;
+  const LocomotionModel m_off = make_locomotion_model(robot_description(), off);
+  LocomotionState s_off = make_locomotion_state(m_off);
+  step_locomotion(m_off, s_off, in);
+  EXPECT_DOUBLE_EQ(s_off.direction, 0.0);
 }
 
 TEST(LocomotionController, StateCopyReplaysBitIdentically) {

@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "felis/locomotion/leg.h"
@@ -62,6 +63,12 @@ struct LocomotionParams {
   double reference_stiffness = 0;
   // N m/rad: in `posture` mode q_goal = q_ref + τ / K_goal; 0 = the servo's own K (README).
   double goal_stiffness = 7.0;
+  // Turning-rate feedback (README): the commanded turning rate is tracked with the gyro's yaw
+  // rate, direction = direction_in + turn_kp e + turn_ki ∫e, e = turning_rate - yaw_rate, so an
+  // asymmetric gait (a weak leg, Th. 3.2.3.2) does not turn the robot off its heading. 0, 0: off.
+  double turn_kp = 0.3;   // per rad/s
+  double turn_ki = 0.6;   // per rad
+  double turn_integral_limit = 1.0;  // |turn_ki ∫e| at most this (anti wind-up)
 };
 
 // Throws std::invalid_argument naming the offending field.
@@ -98,6 +105,8 @@ struct LocomotionInputs {
   PerLeg foot_force{};                  // N, normal ground force per leg (lf, rf, lh, rh)
   std::array<bool, kLegs> foot_contact{};  // touch / contact per leg
   double roll = 0, pitch = 0;           // rad, IMU tilt of the torso (for the CT/RT networks)
+  double turning_rate = 0;              // rad/s, commanded (+: left); tracked when yaw_rate is finite
+  double yaw_rate = std::numeric_limits<double>::quiet_NaN();  // rad/s, gyro about the body z; NaN: none
   PerLeg nociceptor{};                  // N_i in [0, 1] (Eq. 3.17)
   std::array<std::array<double, 4>, kLegs> l_ct{};  // m, CT offsets (Eq. 3.29-3.36), 0 for now
   std::array<PerPf, kLegs> c_rt{{{1, 1, 1, 1}, {1, 1, 1, 1}, {1, 1, 1, 1}, {1, 1, 1, 1}}};  // Eq. 3.27
@@ -137,6 +146,8 @@ struct LocomotionState {
   PerLeg cycle_period{};  // s, between the last two onsets
   double time = 0;        // s
   std::uint64_t ticks = 0;
+  double turn_integral = 0;  // rad, ∫(turning_rate - yaw_rate) dt
+  double direction = 0;      // the direction applied this tick (command plus turning feedback)
   LocomotionOutputs outputs;
 };
 
