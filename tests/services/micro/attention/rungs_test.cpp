@@ -117,5 +117,47 @@ TEST(Rungs, FlatFloorHasNoRungs) {
   EXPECT_EQ(detected, 0);
 }
 
+// Grasp affordance on an object (Th. 3.1.3.2, Eq. 3.7-3.14): a 25 mm post standing 0.4 m tall on
+// the floor is a grasp axis along the vertical when any tilt is allowed (max_tilt pi/2), with the
+// approach from the viewer's side (+x) and a safe zone between its ends; as a rung (level axes
+// only, the default 30 deg) it is not.
+TEST(Rungs, AnUprightPostIsAFreeGraspButNoRung) {
+  Scene scene;
+  scene.floor(0.0f, 2.0f, -1.0f, 1.0f);
+  scene.box(Eigen::Vector3f(1.0f, 0.0f, 0.0f), Eigen::Vector3f(0.025f, 0.025f, 0.4f));
+  const auto cloud = synthetic::sample_uniform(scene, 100000, Noise{0.003f, 0.0f, 43});
+  const AttentionSphere sphere{Eigen::Vector3f(1.0f, 0.0f, 0.25f), 0.3f};
+  for (const float max_tilt : {1.5707964f, 0.5236f}) {
+    LadderRun r;
+    r.p.segmentation.viewpoint = r.p.affordance.viewpoint = Eigen::Vector3f(0.0f, 0.0f, 0.5f);
+    r.rp.max_tilt = max_tilt;
+    r.rp.max_length = 0.5f;
+    for (int f = 0; f < 400; ++f) {
+      gng_step(r.p.gng, r.st.gng, cloud, {&sphere, 1});
+      segment(r.p.segmentation, r.st.gng, r.st.segmentation);
+      affordance_step(r.p.affordance, r.st.gng, r.st.segmentation, r.st.affordance, AffordanceInput{f * 22'222'222LL, 0, 0});
+      rung_step(r.rp, r.st.gng, r.st.affordance, r.rungs, &r.st.segmentation);
+    }
+    int detected = 0;
+    for (const Rung& g : r.rungs.rungs) {
+      if (!g.detected) continue;
+      ++detected;
+      const Eigen::Vector3f mid = 0.5f * (g.start + g.end);
+      EXPECT_NEAR(mid.x(), 1.0f, 0.02f);
+      EXPECT_NEAR(mid.y(), 0.0f, 0.02f);
+      EXPECT_GT(std::abs((g.end - g.start).normalized().z()), 0.95f) << "axis not along the post";
+      EXPECT_GT(g.length(), 0.2f);
+      EXPECT_LE(g.diameter, r.rp.tightness);
+      EXPECT_TRUE(g.safe);
+      EXPECT_GT(g.grasp_direction.x(), 0.7f) << "approach from the viewer, got " << g.grasp_direction.transpose();
+    }
+    if (max_tilt > 1.0f) {
+      EXPECT_EQ(detected, 1) << "free grasp";
+    } else {
+      EXPECT_EQ(detected, 0) << "rung";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace felis::attention
