@@ -29,6 +29,8 @@ add_subdirectory(simulation)
 add_subdirectory(hal)
 add_subdirectory(services)
 add_subdirectory(orchestration)
+add_subdirectory(bench)
+add_subdirectory(tools)
 add_subdirectory(web_dashboard)
 
 add_test(NAME readme_node_example_is_the_compiled_example

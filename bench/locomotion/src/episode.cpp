@@ -1,20 +1,19 @@
 // felis_locomotion_episode: one closed-loop episode of the locomotion core (Th. 3.2, 3.3.4,
-// App. B) on the Simbody plant, in-process, lock-step at the 5 ms control period. JSON lines on
-// stdout: one progress line per simulated second, then the gait analysis of the whole episode.
+// App. B) on the Simbody plant, in-process, lock-step at the 5 ms control period
+// (tools/locomotion_episode). JSON lines on stdout: one progress line per simulated second, then
+// the gait analysis of the whole episode.
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "felis/gait/gait_analysis.h"
 #include "felis/locomotion/config.h"
-#include "felis/locomotion/controller.h"
-#include "felis/sim/plant.h"
-#include "felis/sim/worlds.h"
+#include "felis/tools/locomotion_episode.h"
 
 namespace loco = felis::locomotion;
 
@@ -25,6 +24,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   bool quiet = false;
   int trace_leg = -1;
+  std::string injure, injury_mode = "weak";
+  double injure_at = 1.0, injury_factor = 0.3;
   CLI::App app{"felis_locomotion_episode: the locomotion core driving the Simbody plant (JSON lines)"};
   app.add_option("--seconds", seconds, "Simulated seconds")->capture_default_str()->check(CLI::Range(0.1, 3600.0));
   app.add_option("--speed", speed, "S_STIM (constant, or the start of --ramp)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
@@ -39,139 +40,99 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "Only the summary line");
   app.add_option("--trace", trace_leg, "Print every tick of this leg (0 lf, 1 rf, 2 lh, 3 rh)");
   app.add_option("--report", report, "Seconds between progress lines")->capture_default_str()->check(CLI::Range(0.005, 3600.0));
+  app.add_option("--injure", injure, "Injure this leg (lf, rf, lh, rh): plant servos hurt, nociceptor N = 1 (Th. 3.2.3.2)")
+      ->check(CLI::IsMember({"lf", "rf", "lh", "rh"}));
+  app.add_option("--injure-at", injure_at, "Injury time (s after the controller start)")->capture_default_str();
+  app.add_option("--injury-mode", injury_mode, "weak (torque limit x factor) | limp (torque off)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"weak", "limp"}));
+  app.add_option("--injury-factor", injury_factor, "Torque limit factor of a weak leg")->capture_default_str()->check(CLI::Range(0.01, 0.99));
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const auto robot = felis::robot::load_default_robot_description();
-    loco::LocomotionParams params =
-        config.empty() ? loco::LocomotionParams{} : loco::load_locomotion_params(config);
-    if (servo_reference == "posture") params.servo_reference = loco::ServoReference::kPosture;
-    if (servo_reference == "measured") params.servo_reference = loco::ServoReference::kMeasured;
-    const loco::LocomotionModel model = loco::make_locomotion_model(robot, params);
-    loco::LocomotionState state = loco::make_locomotion_state(model);
-    loco::LocomotionInputs in = loco::make_locomotion_inputs(model);
-
-    felis::sim::World w = felis::sim::flat_world();
-    if (world == "rough") {
-      felis::sim::RoughTerrainParams rp;
-      rp.seed = seed;
-      rp.amplitude = amplitude;
-      w = felis::sim::rough_world(rp);
-    } else if (world != "flat") {
+    felis::tools::EpisodeSpec spec;
+    spec.params = config.empty() ? loco::LocomotionParams{} : loco::load_locomotion_params(config);
+    if (servo_reference == "posture") spec.params.servo_reference = loco::ServoReference::kPosture;
+    if (servo_reference == "measured") spec.params.servo_reference = loco::ServoReference::kMeasured;
+    if (!felis::tools::parse_world_kind(world, &spec.world.kind)) {
       throw std::invalid_argument("--world: " + world + " (expected flat | rough)");
     }
-    auto plant = felis::sim::Plant::create(robot, w, {});
-    auto commands = plant.commands();
-    std::array<int, loco::kLegs> plant_leg{};
-    for (std::size_t i = 0; i < loco::kLegs; ++i) {
-      for (std::size_t k = 0; k < robot.legs().size(); ++k) {
-        if (robot.legs()[k].name == loco::kLegNames[i]) plant_leg[i] = static_cast<int>(k);
-      }
-    }
-    const double dt = params.rhythm.dt;
-    for (double t = 0; t < settle; t += dt) plant.advance(dt);
-
-    felis::gait::GaitRecording rec;
-    const auto start = plant.state().base.position;
-    bool fell = false;
-    double fell_at = -1;
-    double next_report = report;
-    const long ticks = std::lround(seconds / dt);
-    for (long k = 0; k < ticks; ++k) {
-      const auto& s = plant.state();
-      const double t = k * dt;
-      in.speed_stimulus = std::max(0.0, speed + ramp * t);
-      for (std::size_t j = 0; j < model.joint_count; ++j) {
-        in.joint_position[j] = s.joints[j].position;
-        in.joint_velocity[j] = s.joints[j].velocity;
-      }
-      felis::gait::GaitSample g;
-      g.t = t;
+    spec.world.amplitude = amplitude;
+    spec.world.seed = seed;
+    spec.seconds = seconds;
+    spec.settle = settle;
+    spec.stimulus = {speed, ramp};
+    spec.torque_mode = mode == "torque";
+    if (!injure.empty()) {
+      felis::tools::LegInjury injury;
       for (std::size_t i = 0; i < loco::kLegs; ++i) {
-        const auto& foot = s.feet[static_cast<std::size_t>(plant_leg[i])];
-        in.foot_force[i] = foot.sensor_force;
-        in.foot_contact[i] = foot.in_contact;
-        g.force[i] = foot.normal_force;
+        if (injure == loco::kLegNames[i]) injury.leg = i;
       }
-      const Eigen::Matrix3d r = s.base.orientation.toRotationMatrix();
-      in.roll = std::atan2(r(2, 1), r(2, 2));
-      in.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-      const double yaw = std::atan2(r(1, 0), r(0, 0));
-      g.x = s.base.position.x();
-      g.y = s.base.position.y();
-      g.yaw = yaw;
-      rec.push_back(g);
-      const double tilt = std::acos(std::clamp(r(2, 2), -1.0, 1.0));
-      if (!fell && (s.base.position.z() < 0.15 || tilt > 1.0)) {
-        fell = true;
-        fell_at = t;
-      }
-      const auto& out = loco::step_locomotion(model, state, in);
-      for (std::size_t j = 0; j < model.joint_count; ++j) {
-        if (mode == "torque" && model.muscle_driven[j]) {
-          commands[j].mode = felis::sim::ServoMode::kCurrent;
-          commands[j].torque = out.joint_torque[j];
-        } else {
-          commands[j].mode = felis::sim::ServoMode::kPosition;
-          commands[j].position = out.joint_target[j];
-        }
-      }
-      plant.set_commands(commands);
-      if (plant.advance(dt) != felis::sim::StepStatus::kOk) {
-        std::printf("{\"event\":\"diverged\",\"t\":%.3f}\n", t);
-        break;
-      }
+      injury.time = injure_at;
+      injury.mode = injury_mode == "limp" ? felis::sim::InjuryMode::kLimp : felis::sim::InjuryMode::kWeak;
+      injury.factor = injury_factor;
+      spec.injury = injury;
+    }
+
+    double next_report = report;
+    const auto observer = [&](const felis::tools::TickView& v) {
+      const auto& state = v.state;
+      const auto& model = v.model;
+      const auto& js = v.plant.state().joints;
+      const double dt = model.params.rhythm.dt;
       if (trace_leg >= 0 && trace_leg < 4) {
         const auto i = static_cast<std::size_t>(trace_leg);
         const auto& leg = state.legs[i];
-        std::printf("{\"trace\":%.3f,\"swing\":%d,\"Y\":[%.2f,%.2f,%.2f,%.2f],\"S\":[", t, leg.swing,
+        std::printf("{\"trace\":%.3f,\"swing\":%d,\"Y\":[%.2f,%.2f,%.2f,%.2f],\"S\":[", v.t, leg.swing,
                     state.pattern.activation[i][0], state.pattern.activation[i][1],
                     state.pattern.activation[i][2], state.pattern.activation[i][3]);
         for (std::size_t m = 0; m < leg.muscle_count; ++m) {
           std::printf("%s%.2f", m ? "," : "", leg.muscles[m].activation);
         }
-        const auto& js = plant.state().joints;
         std::printf("],\"q\":[%.3f,%.3f],\"goal\":[%.3f,%.3f],\"tau\":[%.2f,%.2f],\"F\":%.2f,"
                     "\"foot_z\":%.3f}\n",
                     js[static_cast<std::size_t>(model.legs[i].hip_y)].position,
                     js[static_cast<std::size_t>(model.legs[i].knee)].position,
-                    out.joint_target[static_cast<std::size_t>(model.legs[i].hip_y)],
-                    out.joint_target[static_cast<std::size_t>(model.legs[i].knee)], leg.torque_hip,
-                    leg.torque_knee, leg.force,
-                    plant.state().feet[static_cast<std::size_t>(plant_leg[i])].position.z());
+                    v.outputs.joint_target[static_cast<std::size_t>(model.legs[i].hip_y)],
+                    v.outputs.joint_target[static_cast<std::size_t>(model.legs[i].knee)],
+                    leg.torque_hip, leg.torque_knee, leg.force,
+                    v.plant.state().feet[v.plant_leg(i)].position.z());
       }
-      if (!quiet && t + dt >= next_report) {
+      if (!quiet && v.t + dt >= next_report) {
         const auto q = [&](std::size_t i, bool hip) {
-          return plant.state().joints[static_cast<std::size_t>(hip ? model.legs[i].hip_y
-                                                                   : model.legs[i].knee)].position;
+          return js[static_cast<std::size_t>(hip ? model.legs[i].hip_y : model.legs[i].knee)].position;
         };
-        const auto& b = plant.state().base.position;
+        const auto& b = v.plant.state().base.position;
         std::printf(
             "{\"t\":%.2f,\"S_STIM\":%.3f,\"x\":%.3f,\"y\":%.3f,\"z\":%.3f,\"roll\":%.3f,"
             "\"pitch\":%.3f,\"swing\":[%d,%d,%d,%d],\"y_rg\":[%.2f,%.2f,%.2f,%.2f],"
             "\"tau_hip\":[%.2f,%.2f,%.2f,%.2f],\"tau_knee\":[%.2f,%.2f,%.2f,%.2f],"
             "\"q_hip\":[%.2f,%.2f,%.2f,%.2f],\"q_knee\":[%.2f,%.2f,%.2f,%.2f],"
             "\"F\":[%.2f,%.2f,%.2f,%.2f]}\n",
-            t + dt, in.speed_stimulus, b.x() - start.x(), b.y() - start.y(), b.z(), in.roll,
-            in.pitch, state.legs[0].swing, state.legs[1].swing, state.legs[2].swing,
-            state.legs[3].swing, state.rhythm.y[0], state.rhythm.y[1], state.rhythm.y[2],
-            state.rhythm.y[3], state.legs[0].torque_hip, state.legs[1].torque_hip,
-            state.legs[2].torque_hip, state.legs[3].torque_hip, state.legs[0].torque_knee,
-            state.legs[1].torque_knee, state.legs[2].torque_knee, state.legs[3].torque_knee,
-            q(0, true), q(1, true), q(2, true), q(3, true), q(0, false), q(1, false), q(2, false),
-            q(3, false), state.legs[0].force, state.legs[1].force, state.legs[2].force,
-            state.legs[3].force);
+            v.t + dt, v.inputs.speed_stimulus, b.x() - v.start.x(), b.y() - v.start.y(), b.z(),
+            v.inputs.roll, v.inputs.pitch, state.legs[0].swing, state.legs[1].swing,
+            state.legs[2].swing, state.legs[3].swing, state.rhythm.y[0], state.rhythm.y[1],
+            state.rhythm.y[2], state.rhythm.y[3], state.legs[0].torque_hip,
+            state.legs[1].torque_hip, state.legs[2].torque_hip, state.legs[3].torque_hip,
+            state.legs[0].torque_knee, state.legs[1].torque_knee, state.legs[2].torque_knee,
+            state.legs[3].torque_knee, q(0, true), q(1, true), q(2, true), q(3, true),
+            q(0, false), q(1, false), q(2, false), q(3, false), state.legs[0].force,
+            state.legs[1].force, state.legs[2].force, state.legs[3].force);
         next_report += report;
       }
-    }
-    const auto a = felis::gait::analyze_gait(rec);
-    const auto& end = plant.state().base.position;
-    const double elapsed = rec.empty() ? 0.0 : rec.back().t + dt;
+    };
+    const auto r = felis::tools::run_episode(spec, observer);
+    if (r.diverged) std::printf("{\"event\":\"diverged\",\"t\":%.3f}\n", r.time);
+    const Eigen::Vector3d d = r.end - r.start;
     std::printf(
         "{\"summary\":{\"fell\":%s,\"fell_at\":%.3f,\"dx\":%.3f,\"dy\":%.3f,\"z\":%.3f,"
-        "\"speed\":%.4f,\"gait\":%s}}\n",
-        fell ? "true" : "false", fell_at, end.x() - start.x(), end.y() - start.y(), end.z(),
-        elapsed > 0 ? (end.x() - start.x()) / elapsed : 0.0, felis::gait::to_json(a).c_str());
+        "\"speed\":%.4f,\"sagittal\":%.3f,\"frontal\":%.3f,\"heading_drift\":%.4f,"
+        "\"mean_acceleration\":%.3f,\"sagittal_since_injury\":%.3f,\"frontal_since_injury\":%.3f,"
+        "\"gait\":%s}}\n",
+        r.fell ? "true" : "false", r.fell_at, d.x(), d.y(), r.end.z(),
+        r.time > 0 ? d.x() / r.time : 0.0, r.sagittal, r.frontal, r.heading_drift,
+        r.mean_acceleration, r.sagittal_since_injury, r.frontal_since_injury,
+        felis::gait::to_json(r.gait).c_str());
   } catch (const std::exception& e) {
     std::cerr << "felis_locomotion_episode: " << e.what() << "\n";
     return 1;

@@ -1,42 +1,24 @@
-// felis_bench_locomotion: cost of one LocomotionController tick (RG, PF, the 20 muscles of the four
-// legs) with synthetic inputs. One JSON line per S_STIM value.
-#include <chrono>
-#include <cstdio>
-#include <unistd.h>
+// felis_bench_locomotion: the locomotion benchmark (felis/bench/locomotion_bench.h), JSON lines:
+// controller tick time, closed-loop real-time factor, gait-problem evaluations per second.
+// `felis bench locomotion` runs the same.
+#include <iostream>
 
 #include <CLI/CLI.hpp>
 
-#include "felis/locomotion/controller.h"
+#include "felis/bench/locomotion_bench.h"
 
 int main(int argc, char** argv) {
-  int ticks = 20000;
-  CLI::App app{"felis_bench_locomotion: time per locomotion controller tick (JSON lines)"};
-  app.add_option("--ticks", ticks, "Ticks per measurement")->capture_default_str()->check(CLI::Range(100, 10000000));
+  felis::bench::LocomotionBenchOptions o;
+  bool only_ticks = false;
+  CLI::App app{"felis_bench_locomotion: controller tick time, closed-loop real-time factor, optimizer evaluations/s (JSON lines)"};
+  app.add_option("--ticks", o.ticks, "Ticks per controller measurement")->capture_default_str()->check(CLI::Range(100, 10000000));
+  app.add_option("--seconds", o.seconds, "Closed loop: simulated seconds per world")->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--worlds", o.worlds, "Closed loop: flat rough")->capture_default_str()->check(CLI::IsMember({"flat", "rough"}));
+  app.add_option("--threads", o.threads, "Optimizer: N threads (also measured on 1)")->capture_default_str()->check(CLI::Range(1, 256));
+  app.add_option("--evaluations", o.evaluations, "Optimizer: gait evaluations per thread count (0: 2 N)")->capture_default_str();
+  app.add_option("--episode-seconds", o.episode_seconds, "Optimizer: seconds per gait episode")->capture_default_str()->check(CLI::Range(0.01, 600.0));
+  app.add_flag("--ticks-only", only_ticks, "Only the controller tick measurement");
   CLI11_PARSE(app, argc, argv);
-  namespace loco = felis::locomotion;
-  const auto robot = felis::robot::load_default_robot_description();
-  const loco::LocomotionModel model = loco::make_locomotion_model(robot, loco::LocomotionParams{});
-  char host[256] = "unknown";
-  gethostname(host, sizeof host - 1);
-  for (double speed : {0.5, 1.0, 2.0, 4.0}) {
-    loco::LocomotionState state = loco::make_locomotion_state(model);
-    loco::LocomotionInputs in = loco::make_locomotion_inputs(model);
-    in.speed_stimulus = speed;
-    const auto t0 = std::chrono::steady_clock::now();
-    double checksum = 0;
-    for (int k = 0; k < ticks; ++k) {
-      for (std::size_t i = 0; i < loco::kLegs; ++i) {
-        in.foot_force[i] = state.legs[i].swing ? 0.0 : model.body_weight / 4;
-        in.foot_contact[i] = !state.legs[i].swing;
-      }
-      checksum += loco::step_locomotion(model, state, in).joint_target[0];
-    }
-    const double us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
-        ticks;
-    std::printf("{\"bench\":\"locomotion_tick\",\"S_STIM\":%.2f,\"ticks\":%d,\"us_per_tick\":%.3f,"
-                "\"budget_fraction\":%.5f,\"checksum\":%.6f,\"host\":\"%s\",\"build\":\"%s\"}\n",
-                speed, ticks, us, us / 5000.0, checksum, host, FELIS_BUILD_TYPE);
-  }
-  return 0;
+  if (only_ticks) o.closed_loop = o.optimizer = false;
+  return felis::bench::run_locomotion_bench(o, std::cout, std::cerr);
 }

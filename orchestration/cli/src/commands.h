@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+namespace CLI {
+class App;
+}
+
 namespace felis::cli {
 
 // Exit codes of every subcommand.
@@ -79,7 +83,9 @@ struct SimRunOptions {
   std::filesystem::path scenario;
   std::string motion = "stand";        // stand | trot (scripted, simulation/plant/scripted_motion.h)
                                        // | locomotion (the CPG core of services/micro/locomotion)
-  double speed_stimulus = 1.0;         // S_STIM of the locomotion motion
+  // S_STIM of the locomotion motion; none: the scenario's walking_provision, else 1.0.
+  std::optional<double> speed_stimulus;
+  std::filesystem::path locomotion_params;  // parameter file of the locomotion core; empty: defaults
   std::optional<std::uint64_t> seed;   // overrides the scenario's
   std::optional<double> duration_s;    // overrides the scenario's
   bool json = false;                   // one JSON document (felis.v1.ScenarioResult) on stdout
@@ -89,5 +95,12 @@ struct SimRunOptions {
 };
 // Exit 0 when every success criterion held, 1 when one failed, 2 for a bad scenario file.
 int sim_run(const SimRunOptions& o);
+
+// `felis optimize <problem>` (tools/optimize) on `app` and `felis bench locomotion`
+// (bench/locomotion) on the bench subcommand; their callbacks set rc (optimize_command.cpp).
+void add_optimize_command(CLI::App& app, int& rc);
+void add_bench_locomotion_command(CLI::App& bench, int& rc);
+// `felis bench attention` (bench/attention) on the bench subcommand (bench_attention_command.cpp).
+void add_bench_attention_command(CLI::App& bench, int& rc);
 
 }  // namespace felis::cli

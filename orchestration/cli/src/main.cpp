@@ -119,9 +119,12 @@ int main(int argc, char** argv) {
                       "stand (hold the posture), trot (open loop) or locomotion (the CPG + reflex controller)")
       ->capture_default_str()
       ->check(CLI::IsMember({"stand", "trot", "locomotion"}));
-  sim_run->add_option("--speed", sim_o.speed_stimulus, "S_STIM of --motion locomotion")
-      ->capture_default_str()
+  sim_run->add_option("--speed", sim_o.speed_stimulus,
+                      "Constant S_STIM of --motion locomotion (default: the scenario's walking_provision, else 1)")
       ->check(CLI::Range(0.0, 10.0));
+  sim_run->add_option("--params", sim_o.locomotion_params,
+                      "Locomotion parameter file (services/micro/locomotion/config/*.yaml) for --motion locomotion")
+      ->check(CLI::ExistingFile);
   sim_run->add_option("--seed", sim_o.seed, "Seed instead of the scenario's");
   sim_run->add_option("--duration", sim_o.duration_s, "Simulated seconds instead of the scenario's")
       ->check(CLI::Range(0.01, 3600.0));
@@ -205,6 +208,9 @@ int main(int argc, char** argv) {
   ipc_peer->group("");
   ipc_peer->add_option("args", peer_args)->expected(5);
   ipc_peer->callback([&] { rc = bench::run_ipc_bench_peer(peer_args); });
+  cli::add_bench_locomotion_command(*bench, rc);
+  cli::add_bench_attention_command(*bench, rc);
+  cli::add_optimize_command(app, rc);
 
   try {
     app.parse(argc, argv);

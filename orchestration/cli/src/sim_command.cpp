@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "felis/gait/gait_analysis.h"
+#include "felis/locomotion/config.h"
 #include "felis/locomotion/controller.h"
 #include "felis/sim/messages.h"
 #include "felis/sim/runner.h"
@@ -20,11 +21,10 @@ namespace {
 // The locomotion core between the runner's device readings and the plant's servo goals.
 class LocomotionMotion {
  public:
-  LocomotionMotion(const robot::RobotDescription& robot, double speed_stimulus)
-      : model_(locomotion::make_locomotion_model(robot, locomotion::LocomotionParams{})),
+  LocomotionMotion(const robot::RobotDescription& robot, const locomotion::LocomotionParams& params)
+      : model_(locomotion::make_locomotion_model(robot, params)),
         state_(locomotion::make_locomotion_state(model_)),
         in_(locomotion::make_locomotion_inputs(model_)) {
-    in_.speed_stimulus = speed_stimulus;
     for (std::size_t i = 0; i < locomotion::kLegs; ++i) {
       for (std::size_t k = 0; k < robot.legs().size(); ++k)
         if (robot.legs()[k].name == locomotion::kLegNames[i]) leg_[i] = k;
@@ -36,7 +36,11 @@ class LocomotionMotion {
       if (leg == locomotion::kLegNames[i]) in_.nociceptor[i] = 1.0;
   }
 
-  void command(const sim::PeriodMeasurements& m, std::vector<sim::JointCommand>& commands) {
+  void command(const sim::PeriodMeasurements& m, double speed_stimulus, double direction,
+               std::vector<sim::JointCommand>& commands) {
+    in_.speed_stimulus = speed_stimulus;
+    in_.direction = direction;
+    in_.turning_rate = 0;  // heading held; `direction` steers open-loop
     for (std::size_t j = 0; j < model_.joint_count; ++j) {
       in_.joint_position[j] = m.joints[j].position;
       in_.joint_velocity[j] = m.joints[j].velocity;
@@ -49,6 +53,7 @@ class LocomotionMotion {
       const Eigen::Matrix3d r = m.imu.back().sample.orientation.toRotationMatrix();
       in_.roll = std::atan2(r(2, 1), r(2, 2));
       in_.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+      in_.yaw_rate = (r * m.imu.back().sample.angular_velocity).z();  // about the vertical
     }
     const auto& out = locomotion::step_locomotion(model_, state_, in_);
     for (std::size_t j = 0; j < model_.joint_count; ++j) {
@@ -73,7 +78,7 @@ void add_field(v1::Annotation& a, const char* key, double value) {
 }
 
 // Gait labels per segment of equally labelled strides (the gait tool over ground-truth foot forces).
-std::vector<v1::Annotation> gait_annotations(const gait::GaitAnalysis& a) {
+std::vector<v1::Annotation> gait_annotations(const gait::GaitAnalysis& a, const sim::WalkingProvision* provision) {
   std::vector<v1::Annotation> out;
   for (const auto& seg : a.segments) {
     v1::Annotation& an = out.emplace_back();
@@ -93,6 +98,10 @@ std::vector<v1::Annotation> gait_annotations(const gait::GaitAnalysis& a) {
       ++n;
     }
     add_field(an, "strides", static_cast<double>(seg.strides));
+    if (provision) {
+      add_field(an, "speed_stimulus_from", provision->speed_stimulus_at(seg.t0));
+      add_field(an, "speed_stimulus_to", provision->speed_stimulus_at(seg.t1));
+    }
     if (n > 0) {
       add_field(an, "lateral_phase", gait::circular_mean(phases));
       add_field(an, "duty_factor", duty / n);
@@ -125,14 +134,25 @@ int sim_run(const SimRunOptions& o) {
   auto frame = o.tof ? std::make_unique<ipc::PointCloudFrame>() : nullptr;
   std::vector<v1::SystemEvent> events;
   std::optional<LocomotionMotion> locomotion;
-  if (o.motion == "locomotion") locomotion.emplace(robot, o.speed_stimulus);
+  sim::WalkingProvision provision = scenario.walking_provision.value_or(sim::WalkingProvision{});
+  if (o.speed_stimulus) provision = sim::WalkingProvision{*o.speed_stimulus, 0.0, *o.speed_stimulus, provision.direction};
+  if (o.motion == "locomotion") {
+    try {
+      locomotion.emplace(robot, o.locomotion_params.empty() ? locomotion::LocomotionParams{}
+                                                            : locomotion::load_locomotion_params(o.locomotion_params));
+    } catch (const std::exception& e) {
+      std::cerr << "felis sim run: " << e.what() << "\n";
+      return kExitUsage;
+    }
+  }
   gait::GaitRecording gait_samples;
   gait_samples.reserve(static_cast<std::size_t>(scenario.duration / scenario.control_period) + 1);
   const auto start = Clock::now();
   auto last_progress = start;
   while (!run.finished()) {
     if (o.motion == "trot") sim::trot_targets(robot, trot, run.time(), commands);
-    if (locomotion) locomotion->command(run.measurements(), commands);
+    if (locomotion)
+      locomotion->command(run.measurements(), provision.speed_stimulus_at(run.time()), provision.direction, commands);
     run.set_commands(commands);
     run.step();
     const auto& m = run.measurements();
@@ -163,7 +183,7 @@ int sim_run(const SimRunOptions& o) {
   }
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   const gait::GaitAnalysis gait_analysis = gait::analyze_gait(gait_samples);
-  v1::ScenarioResult result = sim::make_result(run, events, gait_annotations(gait_analysis), wall);
+  v1::ScenarioResult result = sim::make_result(run, events, gait_annotations(gait_analysis, locomotion ? &provision : nullptr), wall);
   for (std::size_t i = 0; i < gait::kLegs; ++i) {
     auto* kv = result.add_metrics();
     kv->set_key(std::string("duty_factor_") + robot.legs()[i].name);

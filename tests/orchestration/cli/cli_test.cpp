@@ -198,3 +198,26 @@ TEST(FelisCli, SimRunWithTheLocomotionControllerWalksAndListsGaitLabelsInTimeOrd
   EXPECT_TRUE(std::is_sorted(starts.begin(), starts.end()));
   EXPECT_NE(std::find(labels.begin(), labels.end(), "walk"), labels.end()) << doc[0];
 }
+
+// The shipped gait_sweep scenario (Th. 3.2.3.1) drives S_STIM from its walking_provision: the
+// JSON outcome lists gait segments in time order, each with the S_STIM range it covered.
+TEST(FelisCli, SimRunOfTheGaitSweepScenarioLabelsSegmentsWithTheirSpeedStimulus) {
+  const std::string scenario = std::string(FELIS_SCENARIOS) + "/gait_sweep.yaml";
+  const auto r = felis_cli({"sim", "run", scenario, "--json", "--motion", "locomotion", "--no-tof", "--no-lrf",
+                            "--duration", "9"});
+  const auto doc = lines(r.out);
+  ASSERT_EQ(doc.size(), 1u) << r.out;
+  const std::regex gait(
+      R"re("stamp_ns":"(\d+)"[^}]*\},"source":"felis sim run: gait analysis","kind":"gait","label":"(\w+)".*?"key":"speed_stimulus_from","value":"([0-9.e+-]+)"\},\{"key":"speed_stimulus_to","value":"([0-9.e+-]+)")re");
+  std::vector<double> starts, from;
+  for (auto it = std::sregex_iterator(doc[0].begin(), doc[0].end(), gait); it != std::sregex_iterator(); ++it) {
+    starts.push_back(std::stod((*it)[1]));
+    from.push_back(std::stod((*it)[3]));
+    EXPECT_LE(std::stod((*it)[3]), std::stod((*it)[4]));
+  }
+  ASSERT_FALSE(starts.empty()) << doc[0];
+  EXPECT_TRUE(std::is_sorted(starts.begin(), starts.end()));
+  // The ramp: 1/12 per second from 0.5, so S_STIM grows along the segments.
+  EXPECT_TRUE(std::is_sorted(from.begin(), from.end()));
+  for (std::size_t i = 0; i < starts.size(); ++i) EXPECT_NEAR(from[i], 0.5 + starts[i] * 1e-9 / 12.0, 0.01) << i;
+}

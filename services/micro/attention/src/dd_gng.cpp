@@ -32,7 +32,8 @@ std::uint32_t below(std::uint64_t& s, std::uint32_t n) {
   return static_cast<std::uint32_t>((static_cast<std::uint64_t>(next_u32(s)) * n) >> 32);
 }
 
-bool finite(const ipc::PointXyz& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+// All three finite, without branches: x - x is 0 for a finite x and NaN for an infinite or NaN one.
+bool finite(const ipc::PointXyz& p) { return (p.x - p.x) + (p.y - p.y) + (p.z - p.z) == 0.0f; }
 
 struct Cell {
   std::int32_t x, y, z;
@@ -398,21 +399,39 @@ GngStepStats gng_step(const GngParams& p, GngState& st, std::span<const ipc::Poi
     if (static_cast<int>(st.spheres.size()) >= p.max_spheres) break;
     if (s.radius > 0 && std::isfinite(s.radius) && s.center.allFinite()) st.spheres.push_back(s);
   }
-  // One pass over the frame: finite points, and those inside a sphere (the set Q of Alg. 5).
-  st.valid.clear();
-  st.attended.clear();
+  // The finite points in the region of interest, then those of them inside a sphere (the set Q of
+  // Alg. 5). The frame has 153k points and only lambda are drawn, so the first pass appends
+  // without a branch: each index is stored, and kept by advancing the count.
   const auto n_points = static_cast<std::uint32_t>(std::min<std::size_t>(cloud.size(), st.valid.capacity()));
-  for (std::uint32_t i = 0; i < n_points; ++i) {
-    const auto& q = cloud[i];
-    if (!finite(q) || q.x < p.roi_min.x() || q.x > p.roi_max.x() || q.y < p.roi_min.y() || q.y > p.roi_max.y() ||
-        q.z < p.roi_min.z() || q.z > p.roi_max.z())
-      continue;
-    st.valid.push_back(i);
-    for (const auto& s : st.spheres) {
-      const float dx = q.x - s.center.x(), dy = q.y - s.center.y(), dz = q.z - s.center.z();
-      if (dx * dx + dy * dy + dz * dz <= s.radius * s.radius) {
-        st.attended.push_back(i);
-        break;
+  st.valid.resize(n_points);
+  std::uint32_t* const valid = st.valid.data();
+  std::uint32_t n_valid = 0;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  if ((p.roi_min.array() > -kInf).any() || (p.roi_max.array() < kInf).any()) {
+    for (std::uint32_t i = 0; i < n_points; ++i) {
+      const auto& q = cloud[i];
+      valid[n_valid] = i;
+      n_valid += static_cast<std::uint32_t>(finite(q) && q.x >= p.roi_min.x() && q.x <= p.roi_max.x() &&
+                                            q.y >= p.roi_min.y() && q.y <= p.roi_max.y() && q.z >= p.roi_min.z() &&
+                                            q.z <= p.roi_max.z());
+    }
+  } else {
+    for (std::uint32_t i = 0; i < n_points; ++i) {
+      valid[n_valid] = i;
+      n_valid += static_cast<std::uint32_t>(finite(cloud[i]));
+    }
+  }
+  st.valid.resize(n_valid);
+  st.attended.clear();
+  if (!st.spheres.empty()) {
+    for (const std::uint32_t i : st.valid) {
+      const auto& q = cloud[i];
+      for (const auto& s : st.spheres) {
+        const float dx = q.x - s.center.x(), dy = q.y - s.center.y(), dz = q.z - s.center.z();
+        if (dx * dx + dy * dy + dz * dz <= s.radius * s.radius) {
+          st.attended.push_back(i);
+          break;
+        }
       }
     }
   }

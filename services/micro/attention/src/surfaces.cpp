@@ -95,6 +95,22 @@ float height_above_ground(const SegmentationState& s, const Eigen::Vector3f& p) 
   return s.ground_normal.dot(p) - s.ground_offset;
 }
 
+Label classify_surface(const SegmentationParams& prm, float slope, float min_height, float max_height,
+                       bool connected_to_ground) {
+  if (slope <= prm.slope_limit + prm.slope_tolerance && (connected_to_ground || min_height <= prm.step_height)) {
+    return Label::kSafeGround;
+  }
+  if (std::abs(slope - kPi / 2) <= kPi / 2 - prm.wall_angle && max_height >= prm.wall_min_height) return Label::kWall;
+  return Label::kObstacle;
+}
+
+Label classify_object(const SegmentationParams& prm, float height, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  if (height < prm.obstacle_min_height) return Label::kSafeGround;
+  const bool in_path = hi.x() >= prm.pathway.x_min && lo.x() <= prm.pathway.x_max && hi.y() >= -prm.pathway.half_width &&
+                       lo.y() <= prm.pathway.half_width;
+  return in_path ? Label::kObstacle : Label::kObject;
+}
+
 SegmentationStats segment(const SegmentationParams& prm, const GngState& gng, SegmentationState& st) {
   SegmentationStats stats;
   const int n_slots = static_cast<int>(gng.nodes.size());
@@ -333,16 +349,10 @@ SegmentationStats segment(const SegmentationParams& prm, const GngState& gng, Se
     }
   }
   const int base_root = base >= 0 ? find_root(st.parent, base) : -1;
-  const float vertical_tol = kPi / 2 - prm.wall_angle;
   for (int ri = 0; ri < n_regions; ++ri) {
     Region& r = st.regions[ri];
-    if (is_walkable(ri) && (find_root(st.parent, ri) == base_root || r.min_height <= prm.step_height)) {
-      r.label = Label::kSafeGround;
-    } else if (std::abs(r.slope - kPi / 2) <= vertical_tol && r.max_height >= prm.wall_min_height) {
-      r.label = Label::kWall;
-    } else {
-      r.label = Label::kObstacle;  // candidate until grouped below
-    }
+    // kObstacle: a candidate until grouped below.
+    r.label = classify_surface(prm, r.slope, r.min_height, r.max_height, find_root(st.parent, ri) == base_root);
   }
   // Group adjacent candidate regions into objects; a group touching a wall is the wall's foot.
   for (int r = 0; r < n_regions; ++r) st.parent[r] = r;
@@ -434,15 +444,10 @@ SegmentationStats segment(const SegmentationParams& prm, const GngState& gng, Se
     ob.size = hi - lo;
     const float volume = std::max(ob.size.prod(), 1e-9f);
     ob.density = static_cast<float>(ob.nodes) / volume;
-    const bool in_path = hi.x() >= prm.pathway.x_min && lo.x() <= prm.pathway.x_max &&
-                         hi.y() >= -prm.pathway.half_width && lo.y() <= prm.pathway.half_width;
-    ob.label = in_path ? Label::kObstacle : Label::kObject;
+    ob.label = classify_object(prm, ob.height, lo, hi);  // low objects (ground roughness) are dropped below
   }
-  // Low objects are ground roughness.
   for (Region& r : st.regions) {
-    if (r.object < 0) continue;
-    const DetectedObject& ob = st.objects[r.object];
-    r.label = ob.height < prm.obstacle_min_height ? Label::kSafeGround : ob.label;
+    if (r.object >= 0) r.label = st.objects[r.object].label;
   }
   for (int s = 0; s < n_slots; ++s) {
     if (!gng.nodes[s].alive) continue;

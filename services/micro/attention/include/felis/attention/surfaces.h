@@ -110,6 +110,21 @@ struct SegmentationStats {
 
 SegmentationStats segment(const SegmentationParams& params, const GngState& gng, SegmentationState& state);
 
+// The rules of Eq. 3.4 that segment() applies, as pure functions, so that other segmentations
+// (the PCL peer of bench/attention) label their surfaces the same way. A surface with slope
+// `slope` (rad from `up`) whose nodes lie between min_height and max_height above the ground:
+// kSafeGround when walkable (slope <= slope_limit + slope_tolerance) and either connected to the
+// base ground over walkable surfaces or starting within step_height of it; kWall when within
+// pi/2 - wall_angle of vertical and reaching wall_min_height; otherwise kObstacle, a part of an
+// object still to be grouped.
+Label classify_surface(const SegmentationParams& params, float slope, float min_height, float max_height,
+                       bool connected_to_ground);
+// A group of such parts whose top is `height` above the ground and whose box spans [lo, hi]:
+// kSafeGround (roughness) below obstacle_min_height, kObstacle when the box overlaps the
+// pathway, kObject elsewhere.
+Label classify_object(const SegmentationParams& params, float height, const Eigen::Vector3f& lo,
+                      const Eigen::Vector3f& hi);
+
 // Height of p above the fitted ground plane, m (p's height above z = 0 when there is none).
 float height_above_ground(const SegmentationState& state, const Eigen::Vector3f& p);
 

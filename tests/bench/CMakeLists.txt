@@ -1,0 +1,2 @@
+# Tests of the benchmarks under bench/ (mirrors bench/CMakeLists.txt).
+felis_add_parts(dynamixel tof attention locomotion)

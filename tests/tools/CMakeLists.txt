@@ -1,0 +1,2 @@
+add_subdirectory(locomotion_episode)
+add_subdirectory(optimize)

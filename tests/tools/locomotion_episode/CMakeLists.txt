@@ -1,0 +1,1 @@
+felis_test(locomotion_episode_test SOURCES locomotion_episode_test.cpp LINK felis_locomotion_episode TIMEOUT 120)

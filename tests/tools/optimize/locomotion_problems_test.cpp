@@ -1,0 +1,212 @@
+// tools/optimize locomotion problems: the readings of Eq. 3.21 / 3.22, the Table 3.2 genome and
+// its parameter file, short real evaluations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "felis/locomotion/config.h"
+#include "felis/optimize/locomotion_problems.h"
+
+namespace opt = felis::optimize;
+namespace loco = felis::locomotion;
+using felis::tools::EpisodeResult;
+
+namespace {
+
+std::vector<EpisodeResult> with_distances(const std::vector<double>& d, double accel = 5.0) {
+  std::vector<EpisodeResult> out;
+  for (double x : d) {
+    EpisodeResult r;
+    r.sagittal = x;
+    r.mean_acceleration = accel;
+    r.time = 5.0;
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(GaitFitness, RewardsDistanceRisingWithTheSpeedStimulus) {
+  const opt::GaitProblemOptions o;
+  const double rising = opt::gait_fitness(with_distances({0.2, 0.4, 0.6, 0.8, 1.0, 1.2}), o);
+  const double flat = opt::gait_fitness(with_distances({0.5, 0.5, 0.5, 0.5, 0.5, 0.5}), o);
+  const double falling = opt::gait_fitness(with_distances({1.2, 1.0, 0.8, 0.6, 0.4, 0.2}), o);
+  EXPECT_LT(rising, flat);
+  EXPECT_LT(flat, falling);
+  EXPECT_NEAR(flat, 5 * 0.5 + o.accel_weight * 5.0, 1e-12);
+}
+
+TEST(GaitFitness, PenalizesTorsoAccelerationAndFallsEarlierFallsMore) {
+  const opt::GaitProblemOptions o;
+  const auto calm = with_distances({0.2, 0.4, 0.6, 0.8, 1.0, 1.2}, 2.0);
+  const auto shaky = with_distances({0.2, 0.4, 0.6, 0.8, 1.0, 1.2}, 8.0);
+  EXPECT_LT(opt::gait_fitness(calm, o), opt::gait_fitness(shaky, o));
+  auto late = calm, early = calm;
+  late[2].fell = true;
+  late[2].fell_at = 4.0;
+  early[2].fell = true;
+  early[2].fell_at = 0.5;
+  EXPECT_GT(opt::gait_fitness(late, o), opt::gait_fitness(calm, o) + 0.5 * o.fall_penalty - 1e-9);
+  EXPECT_GT(opt::gait_fitness(early, o), opt::gait_fitness(late, o));
+}
+
+TEST(InjuryFitness, RewardsWalkingStraightAheadAfterTheInjury) {
+  const opt::InjuryProblemOptions o;
+  const auto step = [](double sag, double fro) {
+    EpisodeResult r;
+    r.injured = true;
+    r.sagittal_since_injury = sag;
+    r.frontal_since_injury = fro;
+    r.time = 6.0;
+    return std::vector<EpisodeResult>(4, r);
+  };
+  EXPECT_LT(opt::injury_fitness(step(1.0, 0.0), o), opt::injury_fitness(step(0.2, 0.0), o));
+  EXPECT_LT(opt::injury_fitness(step(1.0, 0.0), o), opt::injury_fitness(step(1.0, 0.3), o));
+  EXPECT_NEAR(opt::injury_fitness(step(0.0, -0.25), o), 4 * (0.5 + 0.25), 1e-12);
+}
+
+TEST(GaitProblem, TableThreeTwoGenomeStartsFromTheDefaultCoupling) {
+  const opt::Problem p = opt::gait_problem(opt::load_base_params(""), opt::GaitProblemOptions{});
+  ASSERT_EQ(p.genome.size(), 23u);
+  EXPECT_TRUE(p.genome.genes[0].integer);
+  EXPECT_EQ(p.genome.genes[0].lower, 1);
+  EXPECT_EQ(p.genome.genes[0].upper, 6);
+  ASSERT_TRUE(p.initial.has_value());
+  // Any r that rebuilds the default matrices (r_1 is not unique when weights coincide).
+  std::array<double, 23> r{};
+  std::copy(p.initial->begin(), p.initial->end(), r.begin());
+  const loco::RhythmParams back = loco::rhythm_params_from_r(r, loco::default_rhythm_params());
+  EXPECT_EQ(back.w_rg, loco::default_rhythm_params().w_rg);
+  EXPECT_EQ(back.w_fr, loco::default_rhythm_params().w_fr);
+  EXPECT_EQ(back.w_sr, loco::default_rhythm_params().w_sr);
+}
+
+TEST(GaitProblem, ResultFileLoadsBackAsTheEvaluatedParameters) {
+  const opt::Problem p = opt::gait_problem(opt::load_base_params(""), opt::GaitProblemOptions{});
+  opt::Genome g(23);
+  for (std::size_t k = 0; k < 23; ++k) g[k] = k == 0 ? 5 : 0.1 * static_cast<double>(k) - 0.7;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  std::array<double, 23> r{};
+  std::copy(g.begin(), g.end(), r.begin());
+  const loco::RhythmParams expected = loco::rhythm_params_from_r(r, loco::default_rhythm_params());
+  EXPECT_EQ(loaded.rhythm.w_rg, expected.w_rg);
+  EXPECT_EQ(loaded.rhythm.w_fr, expected.w_fr);
+  EXPECT_EQ(loaded.rhythm.w_sr, expected.w_sr);
+  EXPECT_EQ(loaded.goal_stiffness, loco::LocomotionParams{}.goal_stiffness);
+}
+
+TEST(InjuryProblem, SixteenNociceptorWeightsIntoTheBaseFile) {
+  const opt::Problem p = opt::injury_problem(opt::load_base_params(""), opt::InjuryProblemOptions{});
+  ASSERT_EQ(p.genome.size(), 16u);
+  EXPECT_EQ(p.genome.genes[1].name, "w_ns_lf_rf");
+  ASSERT_TRUE(p.initial.has_value());
+  EXPECT_EQ(*p.initial, opt::Genome(16, 0.0));
+  opt::Genome g(16);
+  for (std::size_t k = 0; k < 16; ++k) g[k] = 0.25 * static_cast<double>(k) - 2;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  for (std::size_t k = 0; k < 16; ++k) EXPECT_EQ(loaded.rhythm.w_ns[k / 4][k % 4], g[k]);
+  EXPECT_EQ(loaded.rhythm.w_rg, loco::default_rhythm_params().w_rg);
+}
+
+TEST(GaitProblem, ShortEvaluationIsFiniteAndDeterministic) {
+  opt::GaitProblemOptions o;
+  o.speeds = {0.8, 1.2};
+  o.episode_seconds = 0.5;
+  const opt::Problem p = opt::gait_problem(opt::load_base_params(""), o);
+  auto a = p.make_evaluator(), b = p.make_evaluator();
+  const double fa = a->evaluate(*p.initial);
+  EXPECT_TRUE(std::isfinite(fa));
+  EXPECT_EQ(fa, b->evaluate(*p.initial));
+  EXPECT_EQ(fa, a->evaluate(*p.initial));  // the evaluator's cached plant leaves no trace
+}
+
+TEST(InjuryProblem, ShortEvaluationIsFinite) {
+  opt::InjuryProblemOptions o;
+  o.injury_time = 0.2;
+  o.seconds_after = 0.3;
+  const opt::Problem p = opt::injury_problem(opt::load_base_params(""), o);
+  const double f = p.make_evaluator()->evaluate(*p.initial);
+  EXPECT_TRUE(std::isfinite(f));
+  EXPECT_GT(f, 0.0);
+}
+
+namespace {
+
+felis::gait::GaitAnalysis segments(const std::vector<std::pair<felis::gait::GaitLabel, std::size_t>>& labels) {
+  felis::gait::GaitAnalysis a;
+  double t = 0;
+  for (const auto& [label, strides] : labels) {
+    a.segments.push_back({t, t + 1.0, label, strides});
+    t += 1.0;
+  }
+  return a;
+}
+
+}  // namespace
+
+TEST(SweepFitness, CountsTheLongestRunOfTheThesisGaitOrderAmongLongEnoughSegments) {
+  using L = felis::gait::GaitLabel;
+  EXPECT_EQ(opt::gait_order_score(segments({}), 2), 0u);
+  EXPECT_EQ(opt::gait_order_score(segments({{L::kWalk, 5}, {L::kAmble, 3}, {L::kPace, 2}, {L::kSymmetricalWalk, 4},
+                                            {L::kTrot, 6}}),
+                                  2),
+            5u);
+  // Out of order and repeated labels count once each, in order only.
+  EXPECT_EQ(opt::gait_order_score(segments({{L::kTrot, 5}, {L::kWalk, 5}, {L::kPace, 5}, {L::kWalk, 5}, {L::kTrot, 5}}), 2),
+            3u);
+  EXPECT_EQ(opt::gait_order_score(segments({{L::kPace, 5}, {L::kAmble, 5}, {L::kWalk, 5}}), 2), 1u);
+  // A one-stride segment is noise.
+  EXPECT_EQ(opt::gait_order_score(segments({{L::kWalk, 5}, {L::kAmble, 1}, {L::kTrot, 5}}), 2), 2u);
+  // Fitness: lower for a longer ordered sequence; a fall costs more than any order.
+  opt::SweepProblemOptions o;
+  EpisodeResult good, bad;
+  good.gait = segments({{L::kWalk, 5}, {L::kPace, 5}, {L::kTrot, 5}});
+  bad.gait = segments({{L::kWalk, 5}});
+  good.sagittal = bad.sagittal = 2.0;
+  good.time = bad.time = o.seconds;
+  EXPECT_LT(opt::sweep_fitness({good}, o), opt::sweep_fitness({bad}, o));
+  EpisodeResult fallen = good;
+  fallen.fell = true;
+  fallen.fell_at = o.seconds - 1;
+  EXPECT_GT(opt::sweep_fitness({fallen}, o), opt::sweep_fitness({bad}, o));
+}
+
+TEST(SweepProblem, GenomeIsTableThreeTwoPlusTheGStimShapeAndItsFileLoadsBack) {
+  const opt::Problem p = opt::sweep_problem(opt::load_base_params(""), opt::SweepProblemOptions{});
+  ASSERT_EQ(p.genome.size(), 27u);
+  EXPECT_EQ(p.genome.genes[23].name, "lambda_hl");
+  ASSERT_TRUE(p.initial.has_value());
+  opt::Genome g = *p.initial;
+  g[23] = 3.0123456789012345, g[26] = 0.5;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  EXPECT_EQ(loaded.rhythm.lambda_hl, g[23]);  // every digit
+  EXPECT_DOUBLE_EQ(loaded.rhythm.eta_fl, 0.5);
+  EXPECT_EQ(loaded.rhythm.w_rg, loco::default_rhythm_params().w_rg);
+  opt::SweepProblemOptions shorter;
+  shorter.seconds = 0.5;
+  const opt::Problem q = opt::sweep_problem(opt::load_base_params(""), shorter);
+  EXPECT_TRUE(std::isfinite(q.make_evaluator()->evaluate(*q.initial)));
+}
+
+// The optimizer's shipped outputs (services/micro/locomotion/config/optimized) load, validate
+// and record how they were made.
+TEST(ShippedParameterFiles, LoadAndRecordTheirProvenance) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(FELIS_OPTIMIZED_DIR)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    SCOPED_TRACE(entry.path().string());
+    const loco::LocomotionParams p = loco::load_locomotion_params(entry.path());
+    EXPECT_NO_THROW(loco::validate(p));
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const char* key : {"# command: ", "# seed: ", "# best_fitness: ", "# evaluations: "})
+      EXPECT_NE(text.find(key), std::string::npos) << key;
+  }
+  EXPECT_GE(files, 2);
+}

@@ -1,0 +1,99 @@
+// The locomotion problems of Th. 3.2.2 (SPEC §6.5), each a genome over locomotion parameters,
+// a set of closed-loop episodes (tools/locomotion_episode) and a fitness over their results;
+// tools/optimize/README.md gives the readings of Eq. 3.21 and 3.22.
+//
+//   gait    Eq. 3.21 over r_1..r_23 of Th. Table 3.2 (w_RG, w_FR, w_SR): six S_STIM values,
+//           1000 ticks (5 s) each
+//   injury  Eq. 3.22 over the 16 w_NS,ij (Sec. 3.2.2.2): four episodes, one leg injured in each
+//
+// A new problem: fill an EpisodeProblem (genome, genome -> params, params -> episodes, results ->
+// fitness, genome -> parameter-file assignments) and call make_episode_problem().
+#pragma once
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "felis/locomotion/controller.h"
+#include "felis/node/params.h"
+#include "felis/optimize/problem.h"
+#include "felis/tools/locomotion_episode.h"
+
+namespace felis::optimize {
+
+struct EpisodeProblem {
+  std::string name, description;
+  GenomeSpec genome;
+  std::optional<Genome> initial;
+  // May throw std::invalid_argument (invalid parameters): the genome gets invalid_fitness.
+  std::function<locomotion::LocomotionParams(const Genome&)> params;
+  std::function<std::vector<tools::EpisodeSpec>(const locomotion::LocomotionParams&)> episodes;
+  std::function<double(const std::vector<tools::EpisodeResult>&)> fitness;
+  // "key=value" assignments (node::with_overrides) that put a genome into the base file.
+  std::function<std::vector<std::string>(const Genome&)> assignments;
+  node::Params base;  // the base parameter file (node::Params of locomotion_param_schema())
+  double invalid_fitness = 1e9;
+};
+// Evaluators run the episodes on their own tools::EpisodeRunner (plant, controller).
+Problem make_episode_problem(EpisodeProblem problem);
+
+// The base parameter file: empty path = the built-in defaults. Throws node::ConfigError.
+node::Params load_base_params(const std::string& path);
+
+// Fall penalty of both problems: an episode that falls at t_fall of T seconds adds
+// fall_penalty (1 - 0.5 t_fall / T) (later falls are better; the episode stops at the fall).
+double fall_term(const tools::EpisodeResult& r, double seconds, double fall_penalty);
+
+struct GaitProblemOptions {
+  std::vector<double> speeds = {0.5, 0.75, 1.0, 1.25, 1.5, 1.75};  // S_STIM per episode
+  double episode_seconds = 5.0;  // 1000 ticks of 5 ms (Th. 3.2.2.1)
+  tools::WorldSpec world;
+  double distance_scale = 10.0;  // 1/m: d_i in the sigmoids of Eq. 3.21 (README)
+  double accel_weight = 0.1;     // s^2/m: weight of the mean |torso acceleration| term
+  double fall_penalty = 10.0;
+};
+// Eq. 3.21 as read in the README: Σ_{i=1..5} 1 / (1 + exp(k (d_{i+1} - d_i))) + w mean|α| +
+// falls; d_i the sagittal distance of episode i (S_STIM ascending), mean|α| over all episodes.
+double gait_fitness(const std::vector<tools::EpisodeResult>& results, const GaitProblemOptions& o);
+Problem gait_problem(const node::Params& base, const GaitProblemOptions& options);
+
+struct InjuryProblemOptions {
+  double speed = 1.0;            // S_STIM
+  double injury_time = 1.0;      // s of healthy walking before the injury
+  double seconds_after = 5.0;    // s after it (1000 ticks)
+  sim::InjuryMode mode = sim::InjuryMode::kWeak;
+  double factor = 0.3;           // torque limit of the weak leg
+  tools::WorldSpec world;
+  double distance_scale = 1.0;   // 1/m: d^SAG in the sigmoid of Eq. 3.22 (README)
+  double fall_penalty = 10.0;
+};
+// Σ over the four injured legs of Eq. 3.22 as read in the README:
+// 1 / (1 + exp(k d^SAG)) + |d^FRO| + falls, distances from the injury on.
+double injury_fitness(const std::vector<tools::EpisodeResult>& results, const InjuryProblemOptions& o);
+Problem injury_problem(const node::Params& base, const InjuryProblemOptions& options);
+
+struct SweepProblemOptions {
+  double from = 0.5, to = 2.5;     // S_STIM ramped linearly over the episode
+  double seconds = 24.0;           // episode length (Th. 3.2.3.1 ramps 0..5 over 30 s)
+  tools::WorldSpec world;
+  std::size_t min_strides = 2;     // segments with fewer strides do not count
+  double distance_weight = 0.05;   // 1/m: reward for forward distance (ties between orders)
+  double fall_penalty = 10.0;
+};
+// The gait sequence of Th. Fig. 3.15 over one S_STIM ramp: walk, amble, pace, symmetrical walk,
+// trot. The longest subsequence of that order among the segment labels (gait tool, segments of
+// at least min_strides strides), 0..5.
+std::size_t gait_order_score(const gait::GaitAnalysis& gait, std::size_t min_strides);
+// (5 - gait_order_score) - distance_weight d + falls: lower is a longer sequence in order.
+double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o);
+// Genome: r_1..r_23 (as gait) and the G_STIM shape (λ_HL, η_HL, λ_FL, η_FL of Eq. 3.17), which
+// makes the swing feedback change with S_STIM.
+Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options);
+
+// Inverse of locomotion::rhythm_params_from_r: the r_1..r_23 that give these w_RG, w_FR, w_SR
+// exactly, if any (nullopt when the matrices do not follow Table 3.2's structure).
+std::optional<std::array<double, 23>> r_from_rhythm_params(const locomotion::RhythmParams& params);
+
+}  // namespace felis::optimize

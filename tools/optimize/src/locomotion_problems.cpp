@@ -1,0 +1,304 @@
+#include "felis/optimize/locomotion_problems.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iterator>
+#include <memory>
+#include <stdexcept>
+#include <utility>
+
+#include "felis/locomotion/config.h"
+#include "felis/locomotion/leg.h"
+#include "felis/locomotion/rhythm_generator.h"
+
+namespace felis::optimize {
+namespace loco = felis::locomotion;
+namespace {
+
+class EpisodeEvaluator final : public Evaluator {
+ public:
+  explicit EpisodeEvaluator(std::shared_ptr<const EpisodeProblem> p) : p_(std::move(p)) {}
+  double evaluate(const Genome& genome) override {
+    loco::LocomotionParams params;
+    try {
+      params = p_->params(genome);
+      loco::validate(params);
+    } catch (const std::invalid_argument&) {
+      return p_->invalid_fitness;
+    }
+    std::vector<tools::EpisodeResult> results;
+    for (const tools::EpisodeSpec& spec : p_->episodes(params)) results.push_back(runner_.run(spec));
+    return p_->fitness(results);
+  }
+
+ private:
+  std::shared_ptr<const EpisodeProblem> p_;
+  tools::EpisodeRunner runner_;
+};
+
+std::string list_value(const std::vector<double>& v) { return node::format_value(node::ParamValue(v)); }
+
+std::vector<double> flat(const loco::Matrix4& m) {
+  std::vector<double> out;
+  for (const auto& row : m) out.insert(out.end(), row.begin(), row.end());
+  return out;
+}
+
+double sigmoid_of(double x) { return 1.0 / (1.0 + std::exp(x)); }  // 1 / (1 + exp(x))
+
+}  // namespace
+
+Problem make_episode_problem(EpisodeProblem problem) {
+  problem.genome.validate();
+  auto shared = std::make_shared<const EpisodeProblem>(std::move(problem));
+  Problem p;
+  p.name = shared->name;
+  p.description = shared->description;
+  p.genome = shared->genome;
+  p.initial = shared->initial;
+  p.make_evaluator = [shared] { return std::make_unique<EpisodeEvaluator>(shared); };
+  p.result_yaml = [shared](const Genome& g) {
+    const auto schema = loco::locomotion_param_schema();
+    return node::to_yaml(node::with_overrides(schema, shared->base, shared->assignments(g)));
+  };
+  return p;
+}
+
+node::Params load_base_params(const std::string& path) {
+  const auto schema = loco::locomotion_param_schema();
+  node::Params p = path.empty() ? node::defaults(schema) : node::load_params(schema, path);
+  loco::checked_locomotion_params(p, path.empty() ? "defaults" : path);  // cross-field checks
+  return p;
+}
+
+double fall_term(const tools::EpisodeResult& r, double seconds, double fall_penalty) {
+  if (!r.fell && !r.diverged) return 0;
+  const double t = r.fell ? r.fell_at : r.time;
+  return fall_penalty * (1.0 - 0.5 * std::clamp(t / seconds, 0.0, 1.0));
+}
+
+std::optional<std::array<double, 23>> r_from_rhythm_params(const loco::RhythmParams& params) {
+  for (int r1 = 1; r1 <= 6; ++r1) {
+    std::array<double, 23> r{};
+    r[0] = r1;
+    loco::RhythmParams zero = params;
+    // Where each r_k lands for this r_1: probe with r_k = 1, the others 0.
+    for (std::size_t k = 1; k < 23; ++k) {
+      std::array<double, 23> probe{};
+      probe[0] = r1;
+      probe[k] = 1;
+      const loco::RhythmParams q = loco::rhythm_params_from_r(probe, zero);
+      bool found = false;
+      for (std::size_t i = 0; i < 4 && !found; ++i) {
+        for (std::size_t j = 0; j < 4 && !found; ++j) {
+          if (q.w_rg[i][j] == 1) { r[k] = params.w_rg[i][j]; found = true; }
+          else if (q.w_fr[i][j] == 1) { r[k] = params.w_fr[i][j]; found = true; }
+          else if (q.w_sr[i][j] == 1) { r[k] = params.w_sr[i][j]; found = true; }
+        }
+      }
+    }
+    const loco::RhythmParams back = loco::rhythm_params_from_r(r, params);
+    if (back.w_rg == params.w_rg && back.w_fr == params.w_fr && back.w_sr == params.w_sr) return r;
+  }
+  return std::nullopt;
+}
+
+// --- gait (Eq. 3.21) -------------------------------------------------------------------------
+
+double gait_fitness(const std::vector<tools::EpisodeResult>& results, const GaitProblemOptions& o) {
+  double f = 0, accel = 0;
+  for (std::size_t i = 0; i + 1 < results.size(); ++i) {
+    f += sigmoid_of(o.distance_scale * (results[i + 1].sagittal - results[i].sagittal));
+  }
+  for (const auto& r : results) {
+    accel += r.mean_acceleration;
+    f += fall_term(r, o.episode_seconds, o.fall_penalty);
+  }
+  if (!results.empty()) f += o.accel_weight * accel / static_cast<double>(results.size());
+  return f;
+}
+
+Problem gait_problem(const node::Params& base, const GaitProblemOptions& options) {
+  if (options.speeds.size() < 2) throw std::invalid_argument("gait: at least two speeds (S_STIM values)");
+  const loco::LocomotionParams base_params = loco::checked_locomotion_params(base, "base");
+  EpisodeProblem e;
+  e.name = "gait";
+  e.description = "Eq. 3.21 over r_1..r_23 of Th. Table 3.2 (w_RG, w_FR, w_SR)";
+  e.genome.genes.push_back({"r1", 1, 6, true});
+  for (int k = 2; k <= 7; ++k) e.genome.genes.push_back({"r" + std::to_string(k), 0, 3, false});   // w_RG
+  for (int k = 8; k <= 23; ++k) e.genome.genes.push_back({"r" + std::to_string(k), -2, 2, false});  // w_FR, w_SR
+  if (const auto& v = base.get_double_list("rhythm.r"); v.size() == 23) {
+    e.initial = Genome(v.begin(), v.end());
+  } else if (const auto r = r_from_rhythm_params(base_params.rhythm)) {
+    e.initial = Genome(r->begin(), r->end());
+  }
+  e.base = base;
+  e.params = [base_params](const Genome& g) {
+    std::array<double, 23> r{};
+    std::copy(g.begin(), g.end(), r.begin());
+    loco::LocomotionParams p = base_params;
+    p.rhythm = loco::rhythm_params_from_r(r, base_params.rhythm);
+    return p;
+  };
+  e.episodes = [options](const loco::LocomotionParams& p) {
+    std::vector<tools::EpisodeSpec> specs;
+    for (double s : options.speeds) {
+      tools::EpisodeSpec spec;
+      spec.world = options.world;
+      spec.seconds = options.episode_seconds;
+      spec.stimulus = tools::StimulusSchedule::constant(s);
+      spec.params = p;
+      spec.stop_on_fall = true;
+      spec.record_gait = false;
+      specs.push_back(spec);
+    }
+    return specs;
+  };
+  e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return gait_fitness(r, options); };
+  e.assignments = [base_params](const Genome& g) {
+    std::array<double, 23> r{};
+    std::copy(g.begin(), g.end(), r.begin());
+    const loco::RhythmParams p = loco::rhythm_params_from_r(r, base_params.rhythm);
+    return std::vector<std::string>{"rhythm.r=" + list_value(g), "rhythm.w_rg=" + list_value(flat(p.w_rg)),
+                                    "rhythm.w_fr=" + list_value(flat(p.w_fr)),
+                                    "rhythm.w_sr=" + list_value(flat(p.w_sr))};
+  };
+  return make_episode_problem(std::move(e));
+}
+
+// --- sweep (Th. 3.2.3.1, Fig. 3.15) -----------------------------------------------------------
+
+std::size_t gait_order_score(const gait::GaitAnalysis& g, std::size_t min_strides) {
+  static constexpr gait::GaitLabel kOrder[] = {gait::GaitLabel::kWalk, gait::GaitLabel::kAmble, gait::GaitLabel::kPace,
+                                               gait::GaitLabel::kSymmetricalWalk, gait::GaitLabel::kTrot};
+  constexpr std::size_t n = std::size(kOrder);
+  // Longest common subsequence of the labels with kOrder (each target gait counted once).
+  std::array<std::size_t, n + 1> best{};
+  for (const auto& seg : g.segments) {
+    if (seg.strides < min_strides) continue;
+    for (std::size_t k = n; k >= 1; --k)
+      if (kOrder[k - 1] == seg.label) best[k] = std::max(best[k], best[k - 1] + 1);
+    for (std::size_t k = 1; k <= n; ++k) best[k] = std::max(best[k], best[k - 1]);
+  }
+  return best[n];
+}
+
+double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o) {
+  double f = 0;
+  for (const auto& r : results) {
+    f += static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
+    f += fall_term(r, o.seconds, o.fall_penalty);
+  }
+  return f;
+}
+
+Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options) {
+  if (!(options.to > options.from) || options.from < 0 || !(options.seconds > 0))
+    throw std::invalid_argument("sweep: need 0 <= from < to and seconds > 0");
+  Problem gait = gait_problem(base, GaitProblemOptions{});
+  const loco::LocomotionParams base_params = loco::checked_locomotion_params(base, "base");
+  EpisodeProblem e;
+  e.name = "sweep";
+  e.description = "the gait order of Th. Fig. 3.15 over one S_STIM ramp, over r_1..r_23 and the G_STIM shape";
+  e.genome = gait.genome;
+  e.genome.genes.push_back({"lambda_hl", 0.5, 6, false});
+  e.genome.genes.push_back({"eta_hl", -2, 8, false});
+  e.genome.genes.push_back({"lambda_fl", 0.5, 6, false});
+  e.genome.genes.push_back({"eta_fl", -2, 8, false});
+  if (gait.initial) {
+    Genome g = *gait.initial;
+    for (double v : {base_params.rhythm.lambda_hl, base_params.rhythm.eta_hl, base_params.rhythm.lambda_fl,
+                     base_params.rhythm.eta_fl})
+      g.push_back(v);
+    e.initial = g;
+  }
+  e.base = base;
+  const auto split = [base_params](const Genome& g) {
+    std::array<double, 23> r{};
+    std::copy(g.begin(), g.begin() + 23, r.begin());
+    loco::RhythmParams p = loco::rhythm_params_from_r(r, base_params.rhythm);
+    p.lambda_hl = g[23], p.eta_hl = g[24], p.lambda_fl = g[25], p.eta_fl = g[26];
+    return p;
+  };
+  e.params = [base_params, split](const Genome& g) {
+    loco::LocomotionParams p = base_params;
+    p.rhythm = split(g);
+    loco::validate(p.rhythm);
+    return p;
+  };
+  e.episodes = [options](const loco::LocomotionParams& p) {
+    tools::EpisodeSpec spec;
+    spec.world = options.world;
+    spec.seconds = options.seconds;
+    spec.stimulus = {options.from, (options.to - options.from) / options.seconds};
+    spec.params = p;
+    spec.stop_on_fall = true;
+    spec.record_gait = true;
+    return std::vector<tools::EpisodeSpec>{spec};
+  };
+  e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return sweep_fitness(r, options); };
+  e.assignments = [split](const Genome& g) {
+    const loco::RhythmParams p = split(g);
+    const Genome r(g.begin(), g.begin() + 23);
+    return std::vector<std::string>{"rhythm.r=" + list_value(r), "rhythm.w_rg=" + list_value(flat(p.w_rg)),
+                                    "rhythm.w_fr=" + list_value(flat(p.w_fr)), "rhythm.w_sr=" + list_value(flat(p.w_sr)),
+                                    "rhythm.lambda_hl=" + node::format_value(node::ParamValue(p.lambda_hl)),
+                                    "rhythm.eta_hl=" + node::format_value(node::ParamValue(p.eta_hl)),
+                                    "rhythm.lambda_fl=" + node::format_value(node::ParamValue(p.lambda_fl)),
+                                    "rhythm.eta_fl=" + node::format_value(node::ParamValue(p.eta_fl))};
+  };
+  return make_episode_problem(std::move(e));
+}
+
+// --- injury (Eq. 3.22) -----------------------------------------------------------------------
+
+double injury_fitness(const std::vector<tools::EpisodeResult>& results, const InjuryProblemOptions& o) {
+  double f = 0;
+  for (const auto& r : results) {
+    f += sigmoid_of(o.distance_scale * r.sagittal_since_injury) + std::abs(r.frontal_since_injury);
+    f += fall_term(r, o.injury_time + o.seconds_after, o.fall_penalty);
+  }
+  return f;
+}
+
+Problem injury_problem(const node::Params& base, const InjuryProblemOptions& options) {
+  const loco::LocomotionParams base_params = loco::checked_locomotion_params(base, "base");
+  EpisodeProblem e;
+  e.name = "injury";
+  e.description = "Eq. 3.22 over the 16 w_NS,ij (Sec. 3.2.2.2), four single-leg injuries";
+  Genome initial;
+  for (std::size_t i = 0; i < loco::kLegs; ++i) {
+    for (std::size_t j = 0; j < loco::kLegs; ++j) {
+      e.genome.genes.push_back({std::string("w_ns_") + loco::kLegNames[i] + "_" + loco::kLegNames[j], -3, 3, false});
+      initial.push_back(base_params.rhythm.w_ns[i][j]);
+    }
+  }
+  e.initial = initial;
+  e.base = base;
+  e.params = [base_params](const Genome& g) {
+    loco::LocomotionParams p = base_params;
+    for (std::size_t k = 0; k < 16; ++k) p.rhythm.w_ns[k / 4][k % 4] = g[k];
+    return p;
+  };
+  e.episodes = [options](const loco::LocomotionParams& p) {
+    std::vector<tools::EpisodeSpec> specs;
+    for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
+      tools::EpisodeSpec spec;
+      spec.world = options.world;
+      spec.seconds = options.injury_time + options.seconds_after;
+      spec.stimulus = tools::StimulusSchedule::constant(options.speed);
+      spec.injury = tools::LegInjury{leg, options.injury_time, options.mode, options.factor};
+      spec.params = p;
+      spec.stop_on_fall = true;
+      spec.record_gait = false;
+      specs.push_back(spec);
+    }
+    return specs;
+  };
+  e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return injury_fitness(r, options); };
+  e.assignments = [](const Genome& g) { return std::vector<std::string>{"rhythm.w_ns=" + list_value(g)}; };
+  return make_episode_problem(std::move(e));
+}
+
+}  // namespace felis::optimize
