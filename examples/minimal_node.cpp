@@ -20,7 +20,10 @@ class ProvisionTalker : public node::Node {
     const auto period = std::chrono::duration<double>(1.0 / params().get_double("rate_hz"));
     provision_.set_speed_stimulus(params().get_double("speed_stimulus"));
     create_timer("provision", std::chrono::duration_cast<node::Duration>(period),
-                 [this](const node::TimerTick&) { pub_->publish(provision_); });
+                 [this](const node::TimerTick& tick) {
+                   provision_.mutable_header()->set_stamp_ns(tick.scheduled.count());  // on the grid
+                   pub_->publish(provision_, ipc::Stamp::kKeep);
+                 });
     return node::CallbackResult::kSuccess;
   }
 

@@ -233,7 +233,7 @@ std::size_t Executor::run_ready(std::unique_lock<std::mutex>& lock) {
     const auto missed = static_cast<std::uint64_t>(late / t->period);
     const Time scheduled = t->next + static_cast<std::int64_t>(missed) * t->period;
     t->next = scheduled + t->period;
-    const TimerTick tick{clock_->now(), t->has_last ? start - t->last_start : t->period, missed};
+    const TimerTick tick{clock_->now(), scheduled, t->has_last ? start - t->last_start : t->period, missed};
     t->last_start = start;
     t->has_last = true;
     lock.unlock();

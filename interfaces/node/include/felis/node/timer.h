@@ -15,7 +15,9 @@ namespace felis::node {
 
 // What a timer callback is told about the tick it runs for.
 struct TimerTick {
-  Time now{0};            // the executor's Clock::now() at the start of the tick (for stamps)
+  Time now{0};            // the executor's Clock::now() at the start of the tick
+  Time scheduled{0};      // the deadline on the timer's grid this tick serves (for stamps: with
+                          // simulation time, now may be a clock step past it)
   Duration period{0};     // time since the previous tick started; the nominal period for the
                           // first tick (or the first after a clock jump)
   std::uint64_t missed = 0;  // deadlines skipped just before this tick
