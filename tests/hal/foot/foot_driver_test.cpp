@@ -4,12 +4,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <condition_variable>
 #include <filesystem>
-#include <mutex>
 #include <vector>
 
 #include "felis/hal/foot/foot_emulator.h"
+#include "felis/testing/driver_recorder.h"
 
 using namespace felis::hal::foot;
 using namespace std::chrono_literals;
@@ -20,39 +19,13 @@ std::filesystem::path link_path(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("felis_foot_" + name + "_" + std::to_string(getpid()));
 }
 
-struct Recorder {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<FootSample> samples;
-  std::vector<FootEvent> events;
-
+struct Recorder : felis::testing::DriverRecorder<FootSample, FootEvent> {
   std::unique_ptr<FootDriver> make(const std::filesystem::path& port, std::uint16_t rate = 200) {
     FootDriverConfig c;
     c.port = port;
     c.rate_hz = rate;
     c.reconnect_period = 100ms;
-    return std::make_unique<FootDriver>(
-        c,
-        [this](const FootSample& s) {
-          std::lock_guard l(m);
-          samples.push_back(s);
-          cv.notify_all();
-        },
-        [this](const FootEvent& e) {
-          std::lock_guard l(m);
-          events.push_back(e);
-          cv.notify_all();
-        });
-  }
-  template <class Pred>
-  bool wait(Pred pred, std::chrono::milliseconds timeout) {
-    std::unique_lock l(m);
-    return cv.wait_for(l, timeout, [&] { return pred(); });
-  }
-  bool has(FootEvent::Kind k, const std::string& text = "") {
-    for (const auto& e : events)
-      if (e.kind == k && e.message.find(text) != std::string::npos) return true;
-    return false;
+    return std::make_unique<FootDriver>(c, on_reading(), on_event());
   }
 };
 
@@ -66,20 +39,20 @@ TEST(FootDriver, SetsTheRateAndDeliversTheBoardReadingsInOrder) {
   Recorder rec;
   auto d = rec.make(link, 200);
   d->start();
-  ASSERT_TRUE(rec.wait([&] { return rec.samples.size() >= 100; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 100; }, 10s));
   d->stop();
   EXPECT_EQ(emu.rate_hz(), 200);  // SET_RATE reached the board
   std::lock_guard l(rec.m);
-  EXPECT_TRUE(rec.has(FootEvent::Kind::kConnected));
-  const auto& s = rec.samples.back().sample;
+  EXPECT_TRUE(rec.has_event(FootEvent::Kind::kConnected));
+  const auto& s = rec.readings.back().sample;
   EXPECT_EQ(s.force_raw[0], 100);
   EXPECT_EQ(s.force_raw[3], 400);
   EXPECT_TRUE(s.touched(0));
   EXPECT_TRUE(s.touched(3));
   EXPECT_FALSE(s.touched(1));
-  for (std::size_t i = 1; i < rec.samples.size(); ++i)
-    EXPECT_EQ(lost_between(rec.samples[i - 1].sample.seq, rec.samples[i].sample.seq), 0) << i;
-  EXPECT_FALSE(rec.has(FootEvent::Kind::kBadFrame));
+  for (std::size_t i = 1; i < rec.readings.size(); ++i)
+    EXPECT_EQ(lost_between(rec.readings[i - 1].sample.seq, rec.readings[i].sample.seq), 0) << i;
+  EXPECT_FALSE(rec.has_event(FootEvent::Kind::kBadFrame));
 }
 
 TEST(FootDriver, CorruptAndDroppedFramesAreReportedPreciselyAndReadingGoesOn) {
@@ -89,11 +62,11 @@ TEST(FootDriver, CorruptAndDroppedFramesAreReportedPreciselyAndReadingGoesOn) {
   Recorder rec;
   auto d = rec.make(link);
   d->start();
-  ASSERT_TRUE(rec.wait([&] { return rec.samples.size() >= 20; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 20; }, 10s));
   emu.corrupt_frames(1);
-  ASSERT_TRUE(rec.wait([&] { return rec.has(FootEvent::Kind::kBadFrame); }, 5s));
+  ASSERT_TRUE(rec.wait([&] { return rec.has_event(FootEvent::Kind::kBadFrame); }, 5s));
   emu.drop_frames(3);
-  ASSERT_TRUE(rec.wait([&] { return rec.has(FootEvent::Kind::kLostSamples, "3 sample(s) lost"); }, 5s)) << [&] {
+  ASSERT_TRUE(rec.wait([&] { return rec.has_event(FootEvent::Kind::kLostSamples, "3 sample(s) lost"); }, 5s)) << [&] {
     std::lock_guard l(rec.m);
     std::string all;
     for (const auto& e : rec.events) all += e.message + "\n";
@@ -102,13 +75,13 @@ TEST(FootDriver, CorruptAndDroppedFramesAreReportedPreciselyAndReadingGoesOn) {
   std::size_t n;
   {
     std::lock_guard l(rec.m);
-    n = rec.samples.size();
+    n = rec.readings.size();
     EXPECT_TRUE(
-        rec.has(FootEvent::Kind::kBadFrame, "foot board (" + link.string() + "): CRC mismatch in frame type 0x01"));
+        rec.has_event(FootEvent::Kind::kBadFrame, "foot board (" + link.string() + "): CRC mismatch in frame type 0x01"));
   }
-  EXPECT_TRUE(rec.wait([&] { return rec.samples.size() >= n + 20; }, 5s));
+  EXPECT_TRUE(rec.wait([&] { return rec.readings.size() >= n + 20; }, 5s));
   std::lock_guard l(rec.m);
-  EXPECT_FALSE(rec.has(FootEvent::Kind::kTimeout));
+  EXPECT_FALSE(rec.has_event(FootEvent::Kind::kTimeout));
 }
 
 TEST(FootDriver, UnplugIsReportedAndReplugReconnects) {
@@ -118,16 +91,16 @@ TEST(FootDriver, UnplugIsReportedAndReplugReconnects) {
   Recorder rec;
   auto d = rec.make(link);
   d->start();
-  ASSERT_TRUE(rec.wait([&] { return rec.samples.size() >= 10; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 10; }, 10s));
   emu.unplug();
   ASSERT_TRUE(
-      rec.wait([&] { return rec.has(FootEvent::Kind::kDisconnected) || rec.has(FootEvent::Kind::kTimeout); }, 5s));
-  ASSERT_TRUE(rec.wait([&] { return rec.has(FootEvent::Kind::kConnectFailed, "No such file"); }, 5s));
+      rec.wait([&] { return rec.has_event(FootEvent::Kind::kDisconnected) || rec.has_event(FootEvent::Kind::kTimeout); }, 5s));
+  ASSERT_TRUE(rec.wait([&] { return rec.has_event(FootEvent::Kind::kConnectFailed, "No such file"); }, 5s));
   std::size_t n;
   {
     std::lock_guard l(rec.m);
-    n = rec.samples.size();
+    n = rec.readings.size();
   }
   emu.replug();
-  EXPECT_TRUE(rec.wait([&] { return rec.samples.size() >= n + 20; }, 10s));
+  EXPECT_TRUE(rec.wait([&] { return rec.readings.size() >= n + 20; }, 10s));
 }

@@ -6,15 +6,14 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <condition_variable>
 #include <filesystem>
-#include <mutex>
 #include <thread>
 #include <vector>
 
 #include "felis/hal/lrf/scan_conversion.h"
 #include "felis/serial/serial_port.h"
 #include "felis/hal/lrf/urg_emulator.h"
+#include "felis/testing/driver_recorder.h"
 
 using namespace felis::hal::lrf;
 using namespace std::chrono_literals;
@@ -26,40 +25,14 @@ std::filesystem::path link_path(const std::string& name) {
 }
 
 // Records what a driver reports.
-struct Recorder {
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<UrgScan> scans;
-  std::vector<UrgEvent> events;
-
+struct Recorder : felis::testing::DriverRecorder<UrgScan, UrgEvent> {
   UrgDriver make(const std::filesystem::path& port) {
     UrgDriverConfig c;
     c.name = "lrf test";
     c.port = port;
     c.scan_timeout = 400ms;
     c.reconnect_period = 100ms;
-    return UrgDriver(
-        c,
-        [this](const UrgScan& s) {
-          std::lock_guard l(m);
-          scans.push_back(s);
-          cv.notify_all();
-        },
-        [this](const UrgEvent& e) {
-          std::lock_guard l(m);
-          events.push_back(e);
-          cv.notify_all();
-        });
-  }
-  template <class Pred>
-  bool wait(Pred pred, std::chrono::milliseconds timeout) {
-    std::unique_lock l(m);
-    return cv.wait_for(l, timeout, [&] { return pred(); });
-  }
-  bool has_event(UrgEvent::Kind k, const std::string& text = "") {
-    for (const auto& e : events)
-      if (e.kind == k && e.message.find(text) != std::string::npos) return true;
-    return false;
+    return UrgDriver(c, on_reading(), on_event());
   }
 };
 
@@ -72,11 +45,11 @@ TEST(UrgDriver, ConnectsAndStreamsScansOfTheEmulatedWall) {
   Recorder rec;
   auto driver = rec.make(link);
   driver.start();
-  ASSERT_TRUE(rec.wait([&] { return rec.scans.size() >= 5; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 5; }, 10s));
   driver.stop();
   std::lock_guard l(rec.m);
   EXPECT_TRUE(rec.has_event(UrgEvent::Kind::kConnected, "URG-04LX"));
-  const UrgScan& s = rec.scans.back();
+  const UrgScan& s = rec.readings.back();
   EXPECT_EQ(s.sensor.amin, 44);
   EXPECT_EQ(s.sensor.amax, 725);
   ASSERT_EQ(s.scan.values.size(), 682u);
@@ -93,7 +66,7 @@ TEST(UrgDriver, ConnectsAndStreamsScansOfTheEmulatedWall) {
     }
   }
   // Successive time stamps are one scan period apart.
-  const auto& prev = rec.scans[rec.scans.size() - 2];
+  const auto& prev = rec.readings[rec.readings.size() - 2];
   EXPECT_NEAR(static_cast<double>(s.scan.timestamp - prev.scan.timestamp), 100.0, 30.0);
 }
 
@@ -104,17 +77,17 @@ TEST(UrgDriver, ChecksumFaultDropsOneScanWithAPreciseMessageAndStreamingContinue
   Recorder rec;
   auto driver = rec.make(link);
   driver.start();
-  ASSERT_TRUE(rec.wait([&] { return rec.scans.size() >= 2; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 2; }, 10s));
   emu.corrupt_scans(1);
   ASSERT_TRUE(rec.wait([&] { return rec.has_event(UrgEvent::Kind::kBadScan); }, 5s));
   std::size_t after;
   {
     std::lock_guard l(rec.m);
-    after = rec.scans.size();
+    after = rec.readings.size();
     EXPECT_TRUE(rec.has_event(UrgEvent::Kind::kBadScan, "lrf test: scan dropped: MD0044072501000: line"));
     EXPECT_TRUE(rec.has_event(UrgEvent::Kind::kBadScan, "checksum mismatch (got"));
   }
-  EXPECT_TRUE(rec.wait([&] { return rec.scans.size() >= after + 3; }, 5s));
+  EXPECT_TRUE(rec.wait([&] { return rec.readings.size() >= after + 3; }, 5s));
   std::lock_guard l(rec.m);
   EXPECT_FALSE(rec.has_event(UrgEvent::Kind::kTimeout));
   EXPECT_FALSE(rec.has_event(UrgEvent::Kind::kDisconnected));
@@ -127,7 +100,7 @@ TEST(UrgDriver, DroppedScansAreReportedFromTheTimeStampGap) {
   Recorder rec;
   auto driver = rec.make(link);
   driver.start();
-  ASSERT_TRUE(rec.wait([&] { return rec.scans.size() >= 2; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 2; }, 10s));
   emu.drop_scans(2);
   ASSERT_TRUE(rec.wait([&] { return rec.has_event(UrgEvent::Kind::kMissedScans); }, 5s));
   std::lock_guard l(rec.m);
@@ -141,7 +114,7 @@ TEST(UrgDriver, UnplugIsReportedAndReplugReconnects) {
   Recorder rec;
   auto driver = rec.make(link);
   driver.start();
-  ASSERT_TRUE(rec.wait([&] { return rec.scans.size() >= 2; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= 2; }, 10s));
   emu.unplug();
   ASSERT_TRUE(rec.wait(
       [&] { return rec.has_event(UrgEvent::Kind::kDisconnected) || rec.has_event(UrgEvent::Kind::kTimeout); }, 5s));
@@ -149,10 +122,10 @@ TEST(UrgDriver, UnplugIsReportedAndReplugReconnects) {
   std::size_t before;
   {
     std::lock_guard l(rec.m);
-    before = rec.scans.size();
+    before = rec.readings.size();
   }
   emu.replug();
-  ASSERT_TRUE(rec.wait([&] { return rec.scans.size() >= before + 3; }, 10s));
+  ASSERT_TRUE(rec.wait([&] { return rec.readings.size() >= before + 3; }, 10s));
   std::lock_guard l(rec.m);
   int connects = 0;
   for (const auto& e : rec.events) connects += e.kind == UrgEvent::Kind::kConnected;
