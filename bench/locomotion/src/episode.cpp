@@ -17,6 +17,23 @@
 
 namespace loco = felis::locomotion;
 
+namespace {
+
+// With an injury: the gait before it and from 1 s after it (the transient) to the end, and
+// whether it changed (felis::gait::gait_changed).
+std::string injury_json(const felis::tools::EpisodeSpec& spec, const felis::tools::EpisodeResult& r) {
+  if (!spec.injury) return "";
+  const double t = spec.injury->time;
+  const auto before = felis::gait::summarize(r.gait, 0.0, t);
+  const auto after = felis::gait::summarize(r.gait, t + 1.0, r.time);
+  return std::string(",\"injury\":{\"leg\":\"") + loco::kLegNames[spec.injury->leg] +
+         "\",\"before\":" + felis::gait::to_json(before) + ",\"after\":" +
+         felis::gait::to_json(after) + ",\"changed\":" +
+         (felis::gait::gait_changed(before, after) ? "true" : "false") + "}";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   double seconds = 10, speed = 1.0, ramp = 0, settle = 0.5;
   std::string config, servo_reference, mode = "position", world = "flat";
@@ -128,11 +145,11 @@ int main(int argc, char** argv) {
         "{\"summary\":{\"fell\":%s,\"fell_at\":%.3f,\"dx\":%.3f,\"dy\":%.3f,\"z\":%.3f,"
         "\"speed\":%.4f,\"sagittal\":%.3f,\"frontal\":%.3f,\"heading_drift\":%.4f,"
         "\"mean_acceleration\":%.3f,\"sagittal_since_injury\":%.3f,\"frontal_since_injury\":%.3f,"
-        "\"gait\":%s}}\n",
+        "\"gait\":%s%s}}\n",
         r.fell ? "true" : "false", r.fell_at, d.x(), d.y(), r.end.z(),
         r.time > 0 ? d.x() / r.time : 0.0, r.sagittal, r.frontal, r.heading_drift,
         r.mean_acceleration, r.sagittal_since_injury, r.frontal_since_injury,
-        felis::gait::to_json(r.gait).c_str());
+        felis::gait::to_json(r.gait).c_str(), injury_json(spec, r).c_str());
   } catch (const std::exception& e) {
     std::cerr << "felis_locomotion_episode: " << e.what() << "\n";
     return 1;

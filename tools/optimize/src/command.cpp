@@ -13,9 +13,9 @@
 namespace felis::optimize {
 
 void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
-  app.add_option("problem", c.problem, "gait (Eq. 3.21), injury (Eq. 3.22), sweep (the gait order of Fig. 3.15 over one S_STIM ramp), sphere or rastrigin (analytic tests)")
+  app.add_option("problem", c.problem, "gait (Eq. 3.21), injury (Eq. 3.22), sweep (the gait order of Fig. 3.15 over one S_STIM ramp), stability (slow walking on rough ground, over the musculoskeletal layer), sphere or rastrigin (analytic tests)")
       ->required()
-      ->check(CLI::IsMember({"gait", "injury", "sweep", "sphere", "rastrigin"}));
+      ->check(CLI::IsMember({"gait", "injury", "sweep", "stability", "sphere", "rastrigin"}));
   auto& o = c.optimizer;
   app.add_option("--algorithm", c.algorithm, "ssga (steady-state GA) or soea ((mu+lambda) evolution strategy)")
       ->capture_default_str()
@@ -74,9 +74,18 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
       ->check(CLI::Range(0.01, 0.99));
   app.add_option("--injury-distance-scale", c.injury.distance_scale, "injury: k (1/m) in the sigmoid of Eq. 3.22")
       ->capture_default_str();
+  app.add_flag("--injury-turning", c.injury.with_turning, "injury: also turn_gain, turn_kp, turn_ki as genes (the heading hold)");
   app.add_option("--sweep-from", c.sweep.from, "sweep: S_STIM at the start of the ramp")->capture_default_str();
   app.add_option("--sweep-to", c.sweep.to, "sweep: S_STIM at the end of the ramp")->capture_default_str();
   app.add_option("--sweep-seconds", c.sweep.seconds, "sweep: seconds of the ramp")->capture_default_str();
+  app.add_flag("--sweep-swing-only", c.sweep.swing_only, "sweep: vary only w_SR (r_16..r_23) and the G_STIM shape");
+  app.add_option("--sweep-guard-seconds", c.sweep.guard_seconds,
+                 "sweep: add a guard episode this long at --sweep-guard-speed on rough ground (0: none)")->capture_default_str();
+  app.add_option("--sweep-guard-speed", c.sweep.guard_speed, "sweep: S_STIM of the guard episode")->capture_default_str();
+  app.add_option("--stability-speed", c.stability_speed, "stability: S_STIM of the rough-ground episodes")->capture_default_str();
+  app.add_option("--stability-seconds", c.stability_seconds, "stability: seconds of each rough-ground episode")->capture_default_str();
+  app.add_option("--stability-seeds", c.stability_seeds, "stability: terrain seeds, one rough-ground episode each")->capture_default_str();
+  app.add_option("--stability-flat-seconds", c.stability_flat_seconds, "stability: seconds of the flat episode at S_STIM 1 (0: none)")->capture_default_str();
   app.add_option("--dim", c.dim, "sphere, rastrigin: dimension")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", c.quiet, "No progress lines");
 }
@@ -94,6 +103,12 @@ void finish_options(OptimizeCommand& c) {
   c.injury.world = w;
   c.sweep.world = w;
   c.sweep.fall_penalty = c.gait.fall_penalty;
+  c.stability.fall_penalty = c.gait.fall_penalty;
+  c.stability.episodes.clear();
+  for (std::uint64_t seed : c.stability_seeds) {
+    c.stability.episodes.push_back({c.stability_speed, c.stability_seconds, {tools::WorldKind::kRough, c.amplitude, seed}});
+  }
+  if (c.stability_flat_seconds > 0) c.stability.episodes.push_back({1.0, c.stability_flat_seconds, {}});
   c.injury.fall_penalty = c.gait.fall_penalty;
   c.injury.mode = c.injury_mode == "limp" ? sim::InjuryMode::kLimp : sim::InjuryMode::kWeak;
   if (c.episode_seconds > 0) {
@@ -122,7 +137,8 @@ Problem make_problem(const OptimizeCommand& c) {
   if (c.problem == "gait") return gait_problem(base, c.gait);
   if (c.problem == "injury") return injury_problem(base, c.injury);
   if (c.problem == "sweep") return sweep_problem(base, c.sweep);
-  throw std::invalid_argument("unknown problem '" + c.problem + "' (gait, injury, sweep, sphere, rastrigin)");
+  if (c.problem == "stability") return stability_problem(base, c.stability);
+  throw std::invalid_argument("unknown problem '" + c.problem + "' (gait, injury, sweep, stability, sphere, rastrigin)");
 }
 
 std::string provenance(const OptimizeCommand& c, const Problem& problem, const OptimizerState& s,

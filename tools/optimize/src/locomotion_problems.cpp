@@ -186,9 +186,14 @@ std::size_t gait_order_score(const gait::GaitAnalysis& g, std::size_t min_stride
 
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o) {
   double f = 0;
-  for (const auto& r : results) {
-    f += static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
-    f += fall_term(r, o.seconds, o.fall_penalty);
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& r = results[i];
+    if (i == 0) {
+      f += static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
+      f += fall_term(r, o.seconds, o.fall_penalty);
+    } else {
+      f += fall_term(r, o.guard_seconds, o.fall_penalty);  // the guard episode
+    }
   }
   return f;
 }
@@ -201,24 +206,35 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
   EpisodeProblem e;
   e.name = "sweep";
   e.description = "the gait order of Th. Fig. 3.15 over one S_STIM ramp, over r_1..r_23 and the G_STIM shape";
-  e.genome = gait.genome;
+  // Genome positions of r_1..r_23 (all, or r_16..r_23 with swing_only) then the G_STIM shape.
+  const std::size_t first_r = options.swing_only ? 15 : 0;
+  for (std::size_t k = first_r; k < 23; ++k) e.genome.genes.push_back(gait.genome.genes[k]);
   e.genome.genes.push_back({"lambda_hl", 0.5, 6, false});
   e.genome.genes.push_back({"eta_hl", -2, 8, false});
   e.genome.genes.push_back({"lambda_fl", 0.5, 6, false});
   e.genome.genes.push_back({"eta_fl", -2, 8, false});
+  std::array<double, 23> base_r{};
+  if (gait.initial) std::copy(gait.initial->begin(), gait.initial->end(), base_r.begin());
   if (gait.initial) {
-    Genome g = *gait.initial;
+    Genome g(gait.initial->begin() + static_cast<std::ptrdiff_t>(first_r), gait.initial->end());
     for (double v : {base_params.rhythm.lambda_hl, base_params.rhythm.eta_hl, base_params.rhythm.lambda_fl,
                      base_params.rhythm.eta_fl})
       g.push_back(v);
     e.initial = g;
   }
   e.base = base;
-  const auto split = [base_params](const Genome& g) {
-    std::array<double, 23> r{};
-    std::copy(g.begin(), g.begin() + 23, r.begin());
-    loco::RhythmParams p = loco::rhythm_params_from_r(r, base_params.rhythm);
-    p.lambda_hl = g[23], p.eta_hl = g[24], p.lambda_fl = g[25], p.eta_fl = g[26];
+  if (options.swing_only && !gait.initial) {
+    throw std::invalid_argument("sweep: swing_only needs a base coupling in Table 3.2's form (rhythm.r)");
+  }
+  const std::size_t n_r = 23 - first_r;
+  const auto full_r = [base_r, first_r, n_r](const Genome& g) {
+    std::array<double, 23> r = base_r;
+    std::copy(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(n_r), r.begin() + static_cast<std::ptrdiff_t>(first_r));
+    return r;
+  };
+  const auto split = [base_params, full_r, n_r](const Genome& g) {
+    loco::RhythmParams p = loco::rhythm_params_from_r(full_r(g), base_params.rhythm);
+    p.lambda_hl = g[n_r], p.eta_hl = g[n_r + 1], p.lambda_fl = g[n_r + 2], p.eta_fl = g[n_r + 3];
     return p;
   };
   e.params = [base_params, split](const Genome& g) {
@@ -235,12 +251,24 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     spec.params = p;
     spec.stop_on_fall = true;
     spec.record_gait = true;
-    return std::vector<tools::EpisodeSpec>{spec};
+    std::vector<tools::EpisodeSpec> specs{spec};
+    if (options.guard_seconds > 0) {
+      tools::EpisodeSpec guard;
+      guard.world = {tools::WorldKind::kRough, options.world.amplitude, 1};
+      guard.seconds = options.guard_seconds;
+      guard.stimulus = tools::StimulusSchedule::constant(options.guard_speed);
+      guard.params = p;
+      guard.stop_on_fall = true;
+      guard.record_gait = false;
+      specs.push_back(guard);
+    }
+    return specs;
   };
   e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return sweep_fitness(r, options); };
-  e.assignments = [split](const Genome& g) {
+  e.assignments = [split, full_r](const Genome& g) {
     const loco::RhythmParams p = split(g);
-    const Genome r(g.begin(), g.begin() + 23);
+    const auto r_all = full_r(g);
+    const Genome r(r_all.begin(), r_all.end());
     return std::vector<std::string>{"rhythm.r=" + list_value(r), "rhythm.w_rg=" + list_value(flat(p.w_rg)),
                                     "rhythm.w_fr=" + list_value(flat(p.w_fr)), "rhythm.w_sr=" + list_value(flat(p.w_sr)),
                                     "rhythm.lambda_hl=" + node::format_value(node::ParamValue(p.lambda_hl)),
@@ -248,6 +276,98 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
                                     "rhythm.lambda_fl=" + node::format_value(node::ParamValue(p.lambda_fl)),
                                     "rhythm.eta_fl=" + node::format_value(node::ParamValue(p.eta_fl))};
   };
+  return make_episode_problem(std::move(e));
+}
+
+// --- stability (slow walking on rough ground) ------------------------------------------------
+
+double stability_fitness(const std::vector<tools::EpisodeResult>& results,
+                         const StabilityProblemOptions& o) {
+  double f = 0;
+  for (std::size_t i = 0; i < results.size() && i < o.episodes.size(); ++i) {
+    const auto& r = results[i];
+    f += sigmoid_of(o.distance_scale * r.sagittal) + o.heading_weight * std::abs(r.heading_drift);
+    f += fall_term(r, o.episodes[i].seconds, o.fall_penalty);
+  }
+  return f;
+}
+
+std::vector<KeyGene> stability_genes() {
+  const auto all = [](const char* limb, std::initializer_list<const char*> muscles, const char* field) {
+    std::vector<std::string> keys;
+    for (const char* m : muscles) keys.push_back(std::string("muscles.") + limb + "." + m + "." + field);
+    return keys;
+  };
+  return {
+      {"g_va_fplus", 0, 2, {"reflex.hind.g_va_fplus"}},
+      {"c_bfp_st", 0, 1, {"reflex.hind.c_bfp_st"}},
+      {"g_bfp_f_st", 0, 6, {"reflex.hind.g_bfp_f_st"}},
+      {"g_va_f", 0, 6, {"reflex.hind.g_va_f"}},
+      {"g_bfa_f", 0, 6, {"reflex.hind.g_bfa_f"}},
+      {"g_bfp_y", 0, 1.5, {"reflex.hind.g_bfp_y"}},
+      {"g_ip_y", 0, 2, {"reflex.hind.g_ip_y"}},
+      {"c_va", 0, 0.6, {"reflex.hind.c_va"}},
+      {"g_va_y", 0, 1.5, {"reflex.hind.g_va_y"}},
+      {"c_ee", 0, 1, {"reflex.fore.c_ee"}},
+      {"g_sf_f", 0, 10, {"reflex.fore.g_sf_f"}},
+      {"g_sf_fa", 0, 4, {"reflex.fore.g_sf_fa"}},
+      {"g_ef_y", 0, 0.5, {"reflex.fore.g_ef_y"}},
+      {"g_ee_y", 0, 0.5, {"reflex.fore.g_ee_y"}},
+      {"hind_l_opt", 0.03, 0.1, all("hind", {"ip", "bfa", "bfp", "va"}, "l_opt")},
+      {"fore_l_opt", 0.03, 0.1, all("fore", {"sf", "se", "ee", "ef"}, "l_opt")},
+      {"bfp_r_knee", 0, 0.03, {"muscles.hind.bfp.r_knee"}},
+      {"goal_stiffness", 3, 20, {"goal_stiffness"}},
+      {"goal_damping", 0, 0.3, {"goal_damping"}},
+      {"load_filter_time", 0, 0.05, {"load_filter_time"}},
+      {"spikes_per_unit", 10, 35, {"pattern.spikes_per_unit"}},
+      {"max_swing_time", 0.2, 0.6, {"max_swing_time"}},
+      {"load_share", 0.15, 0.5, {"load_share"}},
+  };
+}
+
+Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
+                          std::vector<KeyGene> genes) {
+  if (options.episodes.empty()) throw std::invalid_argument("stability: no episodes");
+  const auto schema = std::make_shared<node::ParamSchema>(loco::locomotion_param_schema());
+  const auto shared_genes = std::make_shared<const std::vector<KeyGene>>(std::move(genes));
+  EpisodeProblem e;
+  e.name = "stability";
+  e.description = "slow walking on rough ground and the flat walk, over the musculoskeletal layer (App. B)";
+  Genome initial;
+  for (const KeyGene& g : *shared_genes) {
+    if (g.keys.empty()) throw std::invalid_argument("stability: gene " + g.name + " has no key");
+    e.genome.genes.push_back({g.name, g.lower, g.upper, false});
+    initial.push_back(std::clamp(base.get_double(g.keys.front()), g.lower, g.upper));
+  }
+  e.initial = initial;
+  e.base = base;
+  e.assignments = [shared_genes](const Genome& g) {
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < shared_genes->size(); ++k) {
+      for (const std::string& key : (*shared_genes)[k].keys) {
+        out.push_back(key + "=" + node::format_value(node::ParamValue(g[k])));
+      }
+    }
+    return out;
+  };
+  e.params = [schema, base, assign = e.assignments](const Genome& g) {
+    return loco::checked_locomotion_params(node::with_overrides(*schema, base, assign(g)), "genome");
+  };
+  e.episodes = [options](const loco::LocomotionParams& p) {
+    std::vector<tools::EpisodeSpec> specs;
+    for (const StabilityEpisode& ep : options.episodes) {
+      tools::EpisodeSpec spec;
+      spec.world = ep.world;
+      spec.seconds = ep.seconds;
+      spec.stimulus = tools::StimulusSchedule::constant(ep.speed);
+      spec.params = p;
+      spec.stop_on_fall = true;
+      spec.record_gait = false;
+      specs.push_back(spec);
+    }
+    return specs;
+  };
+  e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return stability_fitness(r, options); };
   return make_episode_problem(std::move(e));
 }
 
@@ -274,11 +394,18 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
       initial.push_back(base_params.rhythm.w_ns[i][j]);
     }
   }
+  if (options.with_turning) {
+    e.genome.genes.push_back({"turn_gain", 0, 0.5, false});
+    e.genome.genes.push_back({"turn_kp", 0, 1.5, false});
+    e.genome.genes.push_back({"turn_ki", 0, 3, false});
+    for (double v : {base_params.turn_gain, base_params.turn_kp, base_params.turn_ki}) initial.push_back(v);
+  }
   e.initial = initial;
   e.base = base;
   e.params = [base_params](const Genome& g) {
     loco::LocomotionParams p = base_params;
     for (std::size_t k = 0; k < 16; ++k) p.rhythm.w_ns[k / 4][k % 4] = g[k];
+    if (g.size() > 16) p.turn_gain = g[16], p.turn_kp = g[17], p.turn_ki = g[18];
     return p;
   };
   e.episodes = [options](const loco::LocomotionParams& p) {
@@ -297,7 +424,14 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
     return specs;
   };
   e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return injury_fitness(r, options); };
-  e.assignments = [](const Genome& g) { return std::vector<std::string>{"rhythm.w_ns=" + list_value(g)}; };
+  e.assignments = [](const Genome& g) {
+    std::vector<std::string> out{"rhythm.w_ns=" + list_value(Genome(g.begin(), g.begin() + 16))};
+    if (g.size() > 16) {
+      const char* keys[] = {"turn_gain", "turn_kp", "turn_ki"};
+      for (std::size_t k = 0; k < 3; ++k) out.push_back(std::string(keys[k]) + "=" + node::format_value(node::ParamValue(g[16 + k])));
+    }
+    return out;
+  };
   return make_episode_problem(std::move(e));
 }
 

@@ -32,45 +32,46 @@ pattern:
   psi_fore: [20.0, 10.0, 10.0, 20.0]
   phi_hind: [0.034, 0.23, 0.23, 0.034]
   psi_hind: [13.234, 29.756, 29.756, 13.234]
-  spikes_per_unit: 15.0
+  spikes_per_unit: 18.3528
 reflex:
   hind:
     s0: [0.01, 0.01, 0.01, 0.01]
-    g_bfa_f: 3.455
+    g_bfa_f: 3.73885
     g_bfa_l: 1080.0
     g_ip_f: 3.455
     g_ip_l: 1080.0
     l_off_bfa: 0.000247
-    c_bfp_st: 0.9846
-    g_bfp_f_st: 3.51
-    g_va_f: 3.51
+    c_bfp_st: 0.506506
+    g_bfp_f_st: 0.0983656
+    g_va_f: 4.32488
+    g_va_fplus: 1.53586
     g_bfa_y: 1.0
     g_bfa_ls: 238.2
-    g_ip_y: 1.0
+    g_ip_y: 0.641521
     g_ip_ls: 238.2
     l_off_ip: 0.000247
-    g_va_y: 0.836
-    c_va: 0.161
-    g_bfp_y: 0.242
+    g_va_y: 0.738558
+    c_va: 0.141756
+    g_bfp_y: 0.313156
     c_bfp: 0.199
     g_bfp_f_sw: 0.379
   fore:
     s0: [0.01, 0.01, 0.01, 0.01, 0.01, 0.01]
-    g_sf_f: 6.952
+    g_sf_f: 6.00278
     g_sf_l: 50.2
     l_off_sf: 7.3e-05
-    g_sf_fa: 2.02
+    g_sf_fa: 2.78851
     g_se_f: 255.199
     g_se_l: 50.2
-    c_ee: 0.73
+    c_ee: 0.582704
     g_wf_f: 1.0
     c_wf: 0.2058
     g_sf_y: 0.009
     g_sf_ls: 569.6
     g_se_y: 0.009
-    g_ee_y: 0.017
+    g_ee_y: 0.354457
     g_ee_l: 543.8
-    g_ef_y: 0.017
+    g_ef_y: 0.22406
     g_ef_l: 543.8
     l_off_ef: 0.001085
     g_we_y: 0.017
@@ -80,28 +81,28 @@ muscles:
   hind:
     ip:
       f_max: 120.0
-      l_opt: 0.08
+      l_opt: 0.0702041
       l_slack: 0.05
       v_max: 12.0
       r_hip: -0.03
       r_knee: 0.0
     bfa:
       f_max: 200.0
-      l_opt: 0.08
+      l_opt: 0.0702041
       l_slack: 0.05
       v_max: 12.0
       r_hip: 0.03
       r_knee: 0.0
     bfp:
       f_max: 150.0
-      l_opt: 0.08
+      l_opt: 0.0702041
       l_slack: 0.05
       v_max: 12.0
       r_hip: 0.02
-      r_knee: 0.025
+      r_knee: 0.000220833
     va:
       f_max: 200.0
-      l_opt: 0.08
+      l_opt: 0.0702041
       l_slack: 0.05
       v_max: 12.0
       r_hip: 0.0
@@ -109,28 +110,28 @@ muscles:
   fore:
     sf:
       f_max: 200.0
-      l_opt: 0.08
+      l_opt: 0.052855
       l_slack: 0.05
       v_max: 12.0
       r_hip: 0.03
       r_knee: 0.0
     se:
       f_max: 120.0
-      l_opt: 0.08
+      l_opt: 0.052855
       l_slack: 0.05
       v_max: 12.0
       r_hip: -0.03
       r_knee: 0.0
     ee:
       f_max: 200.0
-      l_opt: 0.08
+      l_opt: 0.052855
       l_slack: 0.05
       v_max: 12.0
       r_hip: 0.0
       r_knee: -0.03
     ef:
       f_max: 120.0
-      l_opt: 0.08
+      l_opt: 0.052855
       l_slack: 0.05
       v_max: 12.0
       r_hip: 0.0
@@ -155,9 +156,11 @@ posture: "stand"
 touchdown_force: 2.0
 min_swing_time: 0.08
 swing_release: 0.5
-max_swing_time: 0.6
+max_swing_time: 0.26545
 turn_gain: 0.2
 body_weight: 0.0
-load_share: 0.25
+load_share: 0.384401
+load_filter_time: 0.0091133
 reference_stiffness: 0.0
-goal_stiffness: 7.0
+goal_stiffness: 15.2926
+goal_damping: 0.00355483

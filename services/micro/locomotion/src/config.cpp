@@ -59,6 +59,7 @@ void visit(LocomotionParams& p, Visitor&& v) {
   gain("reflex.hind.c_bfp_st", h.c_bfp_st, "", "C_BFP^st (B.3)");
   gain("reflex.hind.g_bfp_f_st", h.g_bfp_f_st, "", "G_BFP^F (B.3)");
   gain("reflex.hind.g_va_f", h.g_va_f, "", "G_VA^F (B.4)");
+  gain("reflex.hind.g_va_fplus", h.g_va_fplus, "", "G_VA^{F+}: VA's own force feedback (B.4, text)");
   gain("reflex.hind.g_bfa_y", h.g_bfa_y, "", "G_BFA^y (B.5)");
   gain("reflex.hind.g_bfa_ls", h.g_bfa_ls, "1/m", "G_BFA^{l,S} (B.5)");
   gain("reflex.hind.g_ip_y", h.g_ip_y, "", "G_IP^y (B.6)");
@@ -122,10 +123,14 @@ void visit(LocomotionParams& p, Visitor&& v) {
   v.scalar("body_weight", p.body_weight, Range::at_least(0), "N", "0: from the description");
   v.scalar("load_share", p.load_share, Range::closed(0.01, 1), "",
            "F_j = foot force / (load_share body_weight)");
+  v.scalar("load_filter_time", p.load_filter_time, Range::closed(0, 1), "s",
+           "low-pass time constant of the load afferents F_j (0: unfiltered)");
   v.scalar("reference_stiffness", p.reference_stiffness, Range::at_least(0), "N m/rad",
            "spring about the posture added to the muscle torque (measured mode)");
   v.scalar("goal_stiffness", p.goal_stiffness, Range::at_least(0), "N m/rad",
            "posture mode: q_goal = q_ref + tau / goal_stiffness; 0: the servo's stiffness");
+  v.scalar("goal_damping", p.goal_damping, Range::at_least(0), "N m s/rad",
+           "posture mode: viscous term, q_goal = q_ref + (tau - goal_damping qdot) / goal_stiffness");
 }
 
 struct SchemaBuilder {

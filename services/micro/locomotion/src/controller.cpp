@@ -55,6 +55,10 @@ void validate(const LocomotionParams& p) {
     }
   }
   positive(p.load_share, "load_share");
+  if (!std::isfinite(p.load_filter_time) || p.load_filter_time < 0) {
+    throw std::invalid_argument("locomotion: load_filter_time: " +
+                                std::to_string(p.load_filter_time) + " (expected >= 0)");
+  }
   if (!std::isfinite(p.reference_stiffness) || p.reference_stiffness < 0) {
     throw std::invalid_argument("locomotion: reference_stiffness: " +
                                 std::to_string(p.reference_stiffness) + " (expected >= 0)");
@@ -62,6 +66,10 @@ void validate(const LocomotionParams& p) {
   if (!std::isfinite(p.goal_stiffness) || p.goal_stiffness < 0) {
     throw std::invalid_argument("locomotion: goal_stiffness: " + std::to_string(p.goal_stiffness) +
                                 " (expected >= 0; 0 = the servo's stiffness)");
+  }
+  if (!std::isfinite(p.goal_damping) || p.goal_damping < 0) {
+    throw std::invalid_argument("locomotion: goal_damping: " + std::to_string(p.goal_damping) +
+                                " (expected >= 0)");
   }
   if (!std::isfinite(p.body_weight) || p.body_weight < 0) {
     throw std::invalid_argument("locomotion: body_weight: " + std::to_string(p.body_weight) +
@@ -204,7 +212,8 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
   rg_in.speed_stimulus = in.speed_stimulus;
   rg_in.nociceptor = in.nociceptor;
   for (std::size_t i = 0; i < kLegs; ++i) {
-    s.legs[i].force = std::max(in.foot_force[i], 0.0) / m.load_unit;
+    const double load = std::max(in.foot_force[i], 0.0) / m.load_unit;
+    s.legs[i].force += (load - s.legs[i].force) * dt / (p.load_filter_time + dt);
     rg_in.force[i] = s.legs[i].force;
     rg_in.swing[i] = s.legs[i].swing ? 1.0 : 0.0;
   }
@@ -265,7 +274,9 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     rin.y = s.pattern.activation[i];
     rin.l_ct = in.l_ct[i];
     for (std::size_t k = 0; k < leg.muscle_count; ++k) {
-      rin.stretch[k] = leg.muscles[k].l_ce - muscle_spec(p.limb, fore, k).muscle.l_opt;
+      const MuscleSpec& spec = muscle_spec(p.limb, fore, k);
+      rin.stretch[k] = leg.muscles[k].l_ce - spec.muscle.l_opt;
+      rin.force[k] = leg.muscles[k].force / spec.muscle.f_max;
     }
     std::array<double, kMaxMuscles> stim{};
     if (fore) {
@@ -291,7 +302,7 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
       const auto ju = static_cast<std::size_t>(j);
       const double q = in.joint_position[ju];
       const double k_goal = p.goal_stiffness > 0 ? p.goal_stiffness : m.servo_stiffness[ju];
-      double goal = m.q_ref[ju] + tau / k_goal;
+      double goal = m.q_ref[ju] + (tau - p.goal_damping * in.joint_velocity[ju]) / k_goal;
       if (p.servo_reference == ServoReference::kMeasured) {
         goal = q + (tau + p.reference_stiffness * (m.q_ref[ju] - q)) / m.servo_stiffness[ju];
       }

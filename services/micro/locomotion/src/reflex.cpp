@@ -24,7 +24,7 @@ void validate(const ReflexParams& p) {
   const std::pair<double, const char*> fields[] = {
       {h.g_bfa_f, "hind.g_bfa_f"}, {h.g_bfa_l, "hind.g_bfa_l"}, {h.g_ip_f, "hind.g_ip_f"},
       {h.g_ip_l, "hind.g_ip_l"}, {h.l_off_bfa, "hind.l_off_bfa"}, {h.c_bfp_st, "hind.c_bfp_st"},
-      {h.g_bfp_f_st, "hind.g_bfp_f_st"}, {h.g_va_f, "hind.g_va_f"}, {h.g_bfa_y, "hind.g_bfa_y"},
+      {h.g_bfp_f_st, "hind.g_bfp_f_st"}, {h.g_va_f, "hind.g_va_f"}, {h.g_va_fplus, "hind.g_va_fplus"}, {h.g_bfa_y, "hind.g_bfa_y"},
       {h.g_bfa_ls, "hind.g_bfa_ls"}, {h.g_ip_y, "hind.g_ip_y"}, {h.g_ip_ls, "hind.g_ip_ls"},
       {h.l_off_ip, "hind.l_off_ip"}, {h.g_va_y, "hind.g_va_y"}, {h.c_va, "hind.c_va"},
       {h.g_bfp_y, "hind.g_bfp_y"}, {h.c_bfp, "hind.c_bfp"}, {h.g_bfp_f_sw, "hind.g_bfp_f_sw"},
@@ -42,6 +42,54 @@ void validate(const ReflexParams& p) {
   }
 }
 
+ReflexParams table_b1_reflex_params() {
+  ReflexParams p;
+  HindReflexParams& h = p.hind;
+  h.s0 = {0.01, 0.01, 0.01, 0.01};
+  h.g_bfa_f = 3.455;
+  h.g_bfa_l = 1080;
+  h.g_ip_f = 3.455;
+  h.g_ip_l = 1080;
+  h.l_off_bfa = 0.000247;
+  h.c_bfp_st = 0.9846;
+  h.g_bfp_f_st = 3.51;
+  h.g_va_f = 3.51;
+  h.g_va_fplus = 0.0;
+  h.g_bfa_y = 1.0;
+  h.g_bfa_ls = 238.2;
+  h.g_ip_y = 1.0;
+  h.g_ip_ls = 238.2;
+  h.l_off_ip = 0.000247;
+  h.g_va_y = 0.836;
+  h.c_va = 0.161;
+  h.g_bfp_y = 0.242;
+  h.c_bfp = 0.199;
+  h.g_bfp_f_sw = 0.379;
+  ForeReflexParams& f = p.fore;
+  f.s0 = {0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
+  f.g_sf_f = 6.952;
+  f.g_sf_l = 50.2;
+  f.l_off_sf = 0.000073;
+  f.g_sf_fa = 2.02;
+  f.g_se_f = 255.199;
+  f.g_se_l = 50.2;
+  f.c_ee = 0.73;
+  f.g_wf_f = 1.0;
+  f.c_wf = 0.2058;
+  f.g_sf_y = 0.009;
+  f.g_sf_ls = 569.6;
+  f.g_se_y = 0.009;
+  f.g_ee_y = 0.017;
+  f.g_ee_l = 543.8;
+  f.g_ef_y = 0.017;
+  f.g_ef_l = 543.8;
+  f.l_off_ef = 0.001085;
+  f.g_we_y = 0.017;
+  f.g_wf_y = 0.017;
+  p.length_scale = 0.05;
+  return p;
+}
+
 std::array<double, kHindMuscles> hind_stimulation(const ReflexParams& p, const ReflexInputs& in) {
   const HindReflexParams& g = p.hind;
   const double l_bfa = p.length_scale * in.stretch[kBfa];
@@ -53,7 +101,8 @@ std::array<double, kHindMuscles> hind_stimulation(const ReflexParams& p, const R
     s[kBfa] = g.s0[kBfa] + g.g_bfa_f * in.f_leg * g.g_bfa_l * (l_bfa - g.l_off_bfa);  // Eq. B.1
     s[kIp] = g.s0[kIp] + g.g_ip_f * in.f_leg * g.g_ip_l * (l_ip - g.l_off_bfa);       // Eq. B.2
     s[kBfp] = g.s0[kBfp] + g.c_bfp_st - g.g_bfp_f_st * in.f_a * in.f_b;             // Eq. B.3
-    s[kVa] = g.s0[kVa] + g.g_va_f * in.f_a * in.f_b;                                 // Eq. B.4
+    s[kVa] = g.s0[kVa] + g.g_va_f * in.f_a * in.f_b +
+             g.g_va_fplus * in.force[kVa];                                           // Eq. B.4, F+
   } else {
     const double l_ct1 = in.l_ct[0];
     const double l_ct2 = in.l_ct[1];

@@ -149,6 +149,8 @@ TEST(LocomotionController, PostureGoalIsMuscleTorqueOverGoalStiffness) {
 
 TEST(LocomotionController, GroundForceIsNormalizedByTheLegsShareOfWeight) {
   LocomotionParams p;
+  p.load_share = 0.25;
+  p.load_filter_time = 0;
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
   LocomotionState s = make_locomotion_state(m);
   LocomotionInputs in = standing_inputs(m, 0.0);
@@ -159,6 +161,37 @@ TEST(LocomotionController, GroundForceIsNormalizedByTheLegsShareOfWeight) {
   LocomotionState s1 = make_locomotion_state(whole);
   step_locomotion(whole, s1, in);
   EXPECT_NEAR(s1.legs[kLf].force, 0.25, 1e-12);
+}
+
+TEST(LocomotionController, LoadAfferentIsLowPassFiltered) {
+  LocomotionParams p;
+  p.load_share = 0.25;
+  p.load_filter_time = 0.02;
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  LocomotionState s = make_locomotion_state(m);
+  const LocomotionInputs in = standing_inputs(m, 0.0);  // every leg at its static share: F = 1
+  step_locomotion(m, s, in);
+  const double a = 0.005 / (0.02 + 0.005);
+  EXPECT_NEAR(s.legs[kLh].force, a, 1e-12);  // first order from 0
+  step_locomotion(m, s, in);
+  EXPECT_NEAR(s.legs[kLh].force, a + (1 - a) * a, 1e-12);
+  for (int k = 0; k < 200; ++k) step_locomotion(m, s, in);
+  EXPECT_NEAR(s.legs[kLh].force, 1.0, 1e-9);
+  p.load_filter_time = -0.01;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+}
+
+TEST(LocomotionController, GoalDampingOpposesJointVelocityInPostureMode) {
+  LocomotionParams p;
+  p.goal_damping = 0.5;
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  LocomotionState s0 = make_locomotion_state(m), s1 = s0;
+  LocomotionInputs in = standing_inputs(m, 0.0);
+  const auto knee = static_cast<std::size_t>(m.legs[kRh].knee);
+  const double still = step_locomotion(m, s0, in).joint_target[knee];
+  in.joint_velocity[knee] = 2.0;  // rad/s
+  const double moving = step_locomotion(m, s1, in).joint_target[knee];
+  EXPECT_NEAR(moving - still, -0.5 * 2.0 / p.goal_stiffness, 1e-9);  // -(D q̇) / K_goal
 }
 
 TEST(LocomotionController, StepDoesNotAllocate) {

@@ -109,6 +109,45 @@ TEST(GaitAnalysis, SegmentsFollowATransition) {
   EXPECT_GE(a.segments.back().strides, 6u);
 }
 
+TEST(GaitAnalysis, SummaryOfAWindowAndTheGaitChangeAcrossIt) {
+  GaitRecording rec;
+  double t = 0;
+  append(rec, {0.25, 0.7}, 1.0, 6, t);   // walk until 6 s
+  append(rec, {0.25, 0.6}, 1.0, 6, t);   // the same order, every duty factor 0.1 lower
+  const GaitAnalysis a = analyze_gait(rec);
+  const GaitSummary before = summarize(a, 0.0, 6.0);
+  const GaitSummary after = summarize(a, 6.0, 12.0);
+  EXPECT_GE(before.strides, 4u);
+  EXPECT_GE(after.strides, 4u);
+  EXPECT_EQ(before.label, GaitLabel::kWalk);
+  EXPECT_EQ(after.label, GaitLabel::kWalk);
+  EXPECT_NEAR(before.lateral_phase, 0.25, 0.02);
+  EXPECT_NEAR(before.duty[kLh], 0.72, 0.02);
+  EXPECT_NEAR(after.duty[kLh], 0.62, 0.02);
+  EXPECT_NEAR(before.speed, 0.5, 0.01);
+  EXPECT_TRUE(gait_changed(before, after));                   // duty factors moved by 0.1
+  EXPECT_FALSE(gait_changed(before, after, {0.05, 0.15}));    // not by 0.15
+  EXPECT_FALSE(gait_changed(before, summarize(a, 0.0, 5.0)));  // the same gait
+  EXPECT_FALSE(gait_changed(before, summarize(a, 20.0, 30.0)));  // no strides there
+  EXPECT_EQ(summarize(a, 20.0, 30.0).label, GaitLabel::kNone);
+}
+
+TEST(GaitAnalysis, GaitChangeByLabelOrPhase) {
+  GaitRecording rec;
+  double t = 0;
+  append(rec, {0.25, 0.7}, 1.0, 6, t);
+  append(rec, {0.5, 0.7}, 1.0, 6, t);  // trot
+  const GaitAnalysis a = analyze_gait(rec);
+  const GaitSummary walk = summarize(a, 0.0, 6.0), trot = summarize(a, 6.0, 12.0);
+  EXPECT_EQ(trot.label, GaitLabel::kTrot);
+  EXPECT_TRUE(gait_changed(walk, trot));
+  GaitSummary shifted = walk;
+  shifted.lateral_phase = walk.lateral_phase + 0.06;
+  EXPECT_TRUE(gait_changed(walk, shifted));
+  shifted.lateral_phase = walk.lateral_phase + 0.03;
+  EXPECT_FALSE(gait_changed(walk, shifted));
+}
+
 TEST(GaitAnalysis, ClassifyThresholds) {
   EXPECT_EQ(classify(0.95, 0.5, 0.5), GaitLabel::kPace);
   EXPECT_EQ(classify(0.12, 0.6, 0.5), GaitLabel::kWalk);

@@ -38,7 +38,7 @@ ReflexInputs fore_inputs(bool swing) {
 }
 
 TEST(Reflex, HindlimbStanceMatchesEqB1ToB4) {
-  const ReflexParams p;
+  const ReflexParams p = table_b1_reflex_params();
   const auto s = hind_stimulation(p, hind_inputs(false));
   EXPECT_NEAR(s[kBfa], 0.29321326, 1e-9);   // B.1
   EXPECT_NEAR(s[kIp], -0.49038074, 1e-9);   // B.2
@@ -47,7 +47,7 @@ TEST(Reflex, HindlimbStanceMatchesEqB1ToB4) {
 }
 
 TEST(Reflex, HindlimbSwingMatchesEqB5ToB8WithCtOffset) {
-  const ReflexParams p;
+  const ReflexParams p = table_b1_reflex_params();
   const auto s = hind_stimulation(p, hind_inputs(true));
   EXPECT_NEAR(s[kBfa], -0.7535554, 1e-9);   // B.5 / 3.29 with l_CT,1 = 0.1 mm
   EXPECT_NEAR(s[kIp], 0.7035246, 1e-9);     // B.6 / 3.30
@@ -56,7 +56,7 @@ TEST(Reflex, HindlimbSwingMatchesEqB5ToB8WithCtOffset) {
 }
 
 TEST(Reflex, ForelimbStanceMatchesEqB9ToB14) {
-  const ReflexParams p;
+  const ReflexParams p = table_b1_reflex_params();
   const auto s = fore_stimulation(p, fore_inputs(false));
   EXPECT_NEAR(s[kSf], 0.43776624624, 1e-9);   // B.9
   EXPECT_NEAR(s[kSe], -0.57161893692, 1e-9);  // B.10
@@ -67,7 +67,7 @@ TEST(Reflex, ForelimbStanceMatchesEqB9ToB14) {
 }
 
 TEST(Reflex, ForelimbSwingMatchesEqB15ToB20) {
-  const ReflexParams p;
+  const ReflexParams p = table_b1_reflex_params();
   const auto s = fore_stimulation(p, fore_inputs(true));
   EXPECT_NEAR(s[kSf], 0.1473992, 1e-9);   // B.15
   EXPECT_NEAR(s[kEe], 0.3730501, 1e-9);   // B.17
@@ -75,8 +75,32 @@ TEST(Reflex, ForelimbSwingMatchesEqB15ToB20) {
   EXPECT_NEAR(s[kWf], 0.0185, 1e-12);     // B.20
 }
 
+TEST(Reflex, VastiiOwnForceFeedbackActsInStanceOnly) {
+  ReflexParams p = table_b1_reflex_params();
+  p.hind.g_va_fplus = 1.2;
+  ReflexInputs in = hind_inputs(false);
+  const auto without = hind_stimulation(p, in);
+  in.force[kVa] = 0.5;  // F_VA / F_max of the last tick
+  const auto with = hind_stimulation(p, in);
+  EXPECT_NEAR(with[kVa] - without[kVa], 1.2 * 0.5, 1e-12);  // B.4 + G_VA^{F+} F_VA / F_max
+  for (std::size_t m : {kBfa, kIp, kBfp}) EXPECT_EQ(with[m], without[m]);
+  in.swing = true;
+  const auto swing_with = hind_stimulation(p, in);
+  in.force[kVa] = 0;
+  EXPECT_EQ(hind_stimulation(p, in), swing_with);  // B.7: no F+ term in swing
+}
+
+TEST(Reflex, TableB1ValuesAreTheThesisOnes) {
+  const ReflexParams p = table_b1_reflex_params();
+  EXPECT_EQ(p.hind.g_va_fplus, 0.0);  // B.4 as printed
+  EXPECT_EQ(p.hind.c_bfp_st, 0.9846);
+  EXPECT_EQ(p.hind.g_va_f, 3.51);
+  EXPECT_EQ(p.fore.c_ee, 0.73);
+  EXPECT_EQ(p.fore.g_sf_f, 6.952);
+}
+
 TEST(Reflex, CtOffsetsActOnlyInSwing) {
-  const ReflexParams p;
+  const ReflexParams p = table_b1_reflex_params();
   ReflexInputs in = fore_inputs(false);
   const auto stance = fore_stimulation(p, in);
   in.l_ct = {0.001, 0.001, 0.001, 0.001};

@@ -2,10 +2,13 @@
 // in-process through the episode tool (tools/locomotion_episode; tests/ may join them, SPEC §1),
 // short versions of the acceptance of issue #5: walks on flat ground and on ±2 cm rough terrain
 // without falling, forward faster than 0.1 m/s, with a lateral-sequence footfall order, and
-// holds its heading.
+// holds its heading; walks slowly (S_STIM 0.5) on rough terrain; keeps walking straight after a
+// leg injury with a changed gait.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "felis/gait/gait_analysis.h"
@@ -16,14 +19,19 @@ namespace {
 using felis::tools::EpisodeResult;
 using felis::tools::EpisodeSpec;
 
-EpisodeResult walk(felis::tools::WorldKind world, double seconds, double speed_stimulus) {
+EpisodeSpec walk_spec(felis::tools::WorldKind world, double seconds, double speed_stimulus,
+                      std::uint64_t terrain_seed = 2) {
   EpisodeSpec spec;
   spec.world.kind = world;
   spec.world.amplitude = 0.02;
-  spec.world.seed = 2;
+  spec.world.seed = terrain_seed;
   spec.seconds = seconds;
   spec.stimulus = felis::tools::StimulusSchedule::constant(speed_stimulus);
-  return felis::tools::run_episode(spec);
+  return spec;
+}
+
+EpisodeResult walk(felis::tools::WorldKind world, double seconds, double speed_stimulus) {
+  return felis::tools::run_episode(walk_spec(world, seconds, speed_stimulus));
 }
 
 void expect_walk(const EpisodeResult& e) {
@@ -53,3 +61,39 @@ TEST(WalkScenario, WalksFifteenSecondsOnFlatGroundFasterThanTenCentimetresPerSec
 TEST(WalkScenario, WalksFifteenSecondsOnTwoCentimetreRoughTerrainWithoutFalling) {
   expect_walk(walk(felis::tools::WorldKind::kRough, 15.0, 1.0));
 }
+
+class SlowWalk : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(SlowWalk, WalksThirtySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain) {
+  const EpisodeResult e =
+      felis::tools::run_episode(walk_spec(felis::tools::WorldKind::kRough, 30.0, 0.5, GetParam()));
+  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
+  EXPECT_GT(e.sagittal, 1.0);
+  EXPECT_GE(e.gait.strides.size(), 15u);
+}
+
+INSTANTIATE_TEST_SUITE_P(TerrainSeeds, SlowWalk, ::testing::Values(1u, 5u));
+
+class LegInjury : public ::testing::TestWithParam<std::size_t> {};
+
+// Th. 3.2.3.2: one leg weakened (servo torque limit x 0.4) with its nociceptor at 7 s.
+TEST_P(LegInjury, KeepsWalkingStraightWithAChangedGait) {
+  constexpr double kSeconds = 20.0, kInjury = 7.0;
+  const EpisodeSpec healthy = walk_spec(felis::tools::WorldKind::kFlat, kSeconds, 1.0);
+  EpisodeSpec injured = healthy;
+  injured.injury = felis::tools::LegInjury{GetParam(), kInjury, felis::sim::InjuryMode::kWeak, 0.4};
+  felis::tools::EpisodeRunner runner;
+  const EpisodeResult h = runner.run(healthy);
+  const EpisodeResult e = runner.run(injured);
+  ASSERT_FALSE(h.fell);
+  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
+  EXPECT_GE(e.sagittal, 0.5 * h.sagittal);
+  EXPECT_LT(std::abs(e.heading_drift), 15 * M_PI / 180);
+  const auto before = felis::gait::summarize(e.gait, 0.0, kInjury);
+  const auto after = felis::gait::summarize(e.gait, kInjury + 1.0, kSeconds);
+  EXPECT_TRUE(felis::gait::gait_changed(before, after))
+      << felis::gait::to_json(before) << " -> " << felis::gait::to_json(after);
+}
+
+INSTANTIATE_TEST_SUITE_P(EachLeg, LegInjury, ::testing::Values(0u, 1u, 2u, 3u),
+                         [](const auto& leg) { return std::string(felis::locomotion::kLegNames[leg.param]); });

@@ -196,6 +196,47 @@ GaitAnalysis analyze_gait(const GaitRecording& rec, const GaitAnalysisParams& p)
   return a;
 }
 
+GaitSummary summarize(const GaitAnalysis& a, double t0, double t1) {
+  GaitSummary g;
+  g.t0 = t0;
+  g.t1 = t1;
+  g.duty.fill(0.0);
+  std::vector<double> phases;
+  std::array<std::size_t, static_cast<std::size_t>(GaitLabel::kAsymmetric) + 1> votes{};
+  for (const auto& s : a.strides) {
+    if (s.t0 < t0 || s.t1 > t1) continue;
+    ++g.strides;
+    for (std::size_t leg = 0; leg < kLegs; ++leg) g.duty[leg] += s.duty[leg];
+    phases.push_back(s.lateral_phase);
+    ++votes[static_cast<std::size_t>(s.label)];
+    g.speed += s.speed;
+  }
+  if (g.strides == 0) {
+    g.duty.fill(-1.0);
+    return g;
+  }
+  const auto n = static_cast<double>(g.strides);
+  for (double& d : g.duty) d /= n;
+  g.speed /= n;
+  g.lateral_phase = circular_mean(phases);
+  g.label = static_cast<GaitLabel>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  return g;
+}
+
+bool gait_changed(const GaitSummary& before, const GaitSummary& after,
+                  const GaitChangeThresholds& th) {
+  if (before.strides == 0 || after.strides == 0) return false;
+  if (before.label != after.label) return true;
+  if (before.lateral_phase >= 0 && after.lateral_phase >= 0) {
+    const double d = std::abs(after.lateral_phase - before.lateral_phase);
+    if (std::min(d, 1.0 - d) >= th.phase_change) return true;
+  }
+  for (std::size_t leg = 0; leg < kLegs; ++leg) {
+    if (std::abs(after.duty[leg] - before.duty[leg]) >= th.duty_change) return true;
+  }
+  return false;
+}
+
 std::string to_json(const GaitAnalysis& a) {
   std::string out = "{";
   char buf[320];
@@ -223,6 +264,16 @@ std::string to_json(const GaitAnalysis& a) {
   }
   out += "]}";
   return out;
+}
+
+std::string to_json(const GaitSummary& g) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "{\"t0\":%.3f,\"t1\":%.3f,\"strides\":%zu,\"label\":\"%s\",\"lateral_phase\":%.3f,"
+                "\"duty_factor\":[%.3f,%.3f,%.3f,%.3f],\"speed\":%.4f}",
+                g.t0, g.t1, g.strides, to_string(g.label), g.lateral_phase, g.duty[0], g.duty[1],
+                g.duty[2], g.duty[3], g.speed);
+  return buf;
 }
 
 }  // namespace felis::gait

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "felis/optimize/locomotion_problems.h"
 #include "felis/optimize/optimizer.h"
@@ -37,6 +38,11 @@ struct OptimizeCommand {
   GaitProblemOptions gait;
   InjuryProblemOptions injury;
   SweepProblemOptions sweep;
+  StabilityProblemOptions stability;  // episodes from the four options below
+  double stability_speed = 0.5;
+  double stability_seconds = 20.0;
+  std::vector<std::uint64_t> stability_seeds = {1, 2};
+  double stability_flat_seconds = 10.0;
   std::string injury_mode = "weak";
   double episode_seconds = 0;        // > 0: overrides gait.episode_seconds and injury.seconds_after
   std::size_t dim = 8;               // sphere, rastrigin

@@ -68,6 +68,8 @@ struct InjuryProblemOptions {
   tools::WorldSpec world;
   double distance_scale = 1.0;   // 1/m: d^SAG in the sigmoid of Eq. 3.22 (README)
   double fall_penalty = 10.0;
+  // Also the heading hold (turn_gain, turn_kp, turn_ki; not in the thesis) as genes.
+  bool with_turning = false;
 };
 // Σ over the four injured legs of Eq. 3.22 as read in the README:
 // 1 / (1 + exp(k d^SAG)) + |d^FRO| + falls, distances from the injury on.
@@ -81,6 +83,13 @@ struct SweepProblemOptions {
   std::size_t min_strides = 2;     // segments with fewer strides do not count
   double distance_weight = 0.05;   // 1/m: reward for forward distance (ties between orders)
   double fall_penalty = 10.0;
+  // Only the swing-afferent weights r_16..r_23 (w_SR) and the G_STIM shape vary; r_1..r_15 (the
+  // RG coupling and the force feedback) stay those of the base file.
+  bool swing_only = false;
+  // > 0: also a guard episode of this many seconds at S_STIM guard_speed on rough ground
+  // (terrain seed 1), whose fall adds fall_penalty, so the sweep does not cost slow walking.
+  double guard_seconds = 0;
+  double guard_speed = 0.5;
 };
 // The gait sequence of Th. Fig. 3.15 over one S_STIM ramp: walk, amble, pace, symmetrical walk,
 // trot. The longest subsequence of that order among the segment labels (gait tool, segments of
@@ -91,6 +100,37 @@ double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const Swe
 // Genome: r_1..r_23 (as gait) and the G_STIM shape (λ_HL, η_HL, λ_FL, η_FL of Eq. 3.17), which
 // makes the swing feedback change with S_STIM.
 Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options);
+
+struct StabilityEpisode {
+  double speed = 0.5;       // S_STIM
+  double seconds = 20.0;
+  tools::WorldSpec world;
+};
+struct StabilityProblemOptions {
+  // Slow walking on rough ground (the hardest case of SPEC §6.4) and the tuned walk on flat.
+  std::vector<StabilityEpisode> episodes = {
+      {0.5, 20.0, {tools::WorldKind::kRough, 0.02, 1}},
+      {0.5, 20.0, {tools::WorldKind::kRough, 0.02, 2}},
+      {1.0, 10.0, {tools::WorldKind::kFlat, 0.02, 1}}};
+  double distance_scale = 1.0;   // 1/m: 1 / (1 + exp(k d^SAG)) per episode
+  double heading_weight = 0.2;   // 1/rad: weight of |heading drift|
+  double fall_penalty = 10.0;
+};
+// Σ over the episodes of 1 / (1 + exp(k d^SAG)) + w |heading drift| + falls.
+double stability_fitness(const std::vector<tools::EpisodeResult>& results,
+                         const StabilityProblemOptions& o);
+// A gene of the stability problem: one value put into every key listed (parameter-file keys).
+struct KeyGene {
+  std::string name;
+  double lower = 0, upper = 1;
+  std::vector<std::string> keys;
+};
+// The musculoskeletal layer the thesis optimizes with Table B.1 (stance and swing gains, App. B)
+// plus the model constants it does not give (muscle l_opt, virtual joint stiffness, PF spike
+// scale, swing time limits): stability_genes() lists them with their bounds.
+std::vector<KeyGene> stability_genes();
+Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
+                          std::vector<KeyGene> genes = stability_genes());
 
 // Inverse of locomotion::rhythm_params_from_r: the r_1..r_23 that give these w_RG, w_FR, w_SR
 // exactly, if any (nullopt when the matrices do not follow Table 3.2's structure).

@@ -52,17 +52,24 @@ struct LocomotionParams {
   // above swing_release and fallen back below it (the swing is the CPG-driven flexion, App.
   // B.1.2); 0 disables the condition (swing ends at the first touchdown after min_swing_time).
   double swing_release = 0.5;
-  double max_swing_time = 0.6;     // s: swing ends without contact after this
+  double max_swing_time = 0.26545;  // s: swing ends without contact after this
   double turn_gain = 0.2;          // rad of hip_z per unit of `direction` (fore +, hind -)
   double body_weight = 0;          // N; 0: total mass of the description times 9.81
-  // F_j = foot force / (load_share x body weight): 1/4 makes F_j ~ 1 for a leg carrying its
+  // F_j = foot force / (load_share x body weight): 1/4 would make F_j ~ 1 for a leg carrying its
   // static share, the scale on which App. B's products F^A F^B switch the stance muscles.
-  double load_share = 0.25;
+  double load_share = 0.384401;
+  // s: first-order low-pass of the load afferents F_j (Golgi tendon organ and conduction lag,
+  // README): unfiltered, the stance laws' cross-products F^A F^B (Eq. B.3, B.4, B.11) drive the
+  // fore and hind pairs into a bouncing limit cycle even at S_STIM 0. 0: unfiltered.
+  double load_filter_time = 0.0091133;
   // N m/rad: spring about the reference posture added to the muscle torque (Th. 3.3.6.3,
   // README): q_goal = q + (τ + k_ref (q_ref - q)) / K in `measured` mode.
   double reference_stiffness = 0;
   // N m/rad: in `posture` mode q_goal = q_ref + τ / K_goal; 0 = the servo's own K (README).
-  double goal_stiffness = 7.0;
+  double goal_stiffness = 15.2926;
+  // N m s/rad: viscous term of the virtual joint in `posture` mode,
+  // q_goal = q_ref + (τ - goal_damping q̇) / K_goal (README). 0: none.
+  double goal_damping = 0.00355483;
   // Turning-rate feedback (README): the commanded turning rate is tracked with the gyro's yaw
   // rate, direction = direction_in + turn_kp e + turn_ki ∫e, e = turning_rate - yaw_rate, so an
   // asymmetric gait (a weak leg, Th. 3.2.3.2) does not turn the robot off its heading. 0, 0: off.

@@ -24,7 +24,7 @@ struct PatternParams {
   PerPf psi_fore = {20.0, 10.0, 10.0, 20.0};
   PerPf phi_hind = {0.034, 0.230, 0.230, 0.034};
   PerPf psi_hind = {13.234, 29.756, 29.756, 13.234};
-  double spikes_per_unit = 15.0;  // RG spikes per unit of pf (README)
+  double spikes_per_unit = 18.3528;  // RG spikes per unit of pf (README; first version 15)
 };
 
 // Throws std::invalid_argument naming the field: φ >= 30 (μ <= 0), ψ <= 0, spikes_per_unit <= 0.

@@ -26,23 +26,28 @@ inline constexpr std::array<const char*, kForeMuscles> kForeMuscleNames = {"sf",
 struct HindReflexParams {
   std::array<double, kHindMuscles> s0 = {0.01, 0.01, 0.01, 0.01};  // S_0 (README: GH 2010)
   // Stance, Eq. B.1-B.4.
-  double g_bfa_f = 3.455;     // G_BFA^F
+  // Defaults: the robot's (`felis optimize stability`, README); Table B.1's in table_b1_reflex_params().
+  double g_bfa_f = 3.73885;   // G_BFA^F (Table B.1: 3.455)
   double g_bfa_l = 1080;      // G_BFA^l, 1/m
   double g_ip_f = 3.455;      // G_IP^f
   double g_ip_l = 1080;       // G_IP^l, 1/m
   double l_off_bfa = 0.000247;  // m, l_off,BFA (also in Eq. B.2, as printed)
-  double c_bfp_st = 0.9846;   // C_BFP^st
-  double g_bfp_f_st = 3.51;   // G_BFP^F of Eq. B.3 (Table B.1 row "G_BFP^F, G_VA^F")
-  double g_va_f = 3.51;       // G_VA^F
+  double c_bfp_st = 0.506506;  // C_BFP^st (0.9846)
+  double g_bfp_f_st = 0.0983656;  // G_BFP^F of Eq. B.3 (Table B.1 row "G_BFP^F, G_VA^F": 3.51)
+  double g_va_f = 4.32488;    // G_VA^F (3.51)
+  // G_VA^{F+}: VA's own force feedback F_VA / F_max, the stance "spring mechanism" App. B.1.1
+  // describes ("VA is stimulated with its own muscle activity using F+") but Eq. B.4 omits
+  // (README). 0: B.4 as printed.
+  double g_va_fplus = 1.53586;
   // Swing, Eq. B.5-B.8 / 3.29-3.32.
   double g_bfa_y = 1.0;       // G_BFA^y (not in Table B.1: README)
   double g_bfa_ls = 238.2;    // G_BFA^{l,S}, 1/m
-  double g_ip_y = 1.0;        // G_IP^y (not in Table B.1: README)
+  double g_ip_y = 0.641521;   // G_IP^y (not in Table B.1: README, 1)
   double g_ip_ls = 238.2;     // G_IP^{l,S}, 1/m
   double l_off_ip = 0.000247;   // m, l_off,IP (Table B.1 lists l_off,BFA only: README)
-  double g_va_y = 0.836;      // G_VA^Y
-  double c_va = 0.161;        // C_VA
-  double g_bfp_y = 0.242;     // G_BFP^Y
+  double g_va_y = 0.738558;   // G_VA^Y (0.836)
+  double c_va = 0.141756;     // C_VA (0.161)
+  double g_bfp_y = 0.313156;  // G_BFP^Y (0.242)
   double c_bfp = 0.199;       // C_BFP
   double g_bfp_f_sw = 0.379;  // G_BFP^F of Eq. B.8 (Table B.1, PF-gain rows)
 };
@@ -50,22 +55,23 @@ struct HindReflexParams {
 struct ForeReflexParams {
   std::array<double, kForeMuscles> s0 = {0.01, 0.01, 0.01, 0.01, 0.01, 0.01};  // S_0 (README)
   // Stance, Eq. B.9-B.14.
-  double g_sf_f = 6.952;      // G_SF^F (also in Eq. B.11, as printed)
+  // Defaults: the robot's, as for the hindlimb.
+  double g_sf_f = 6.00278;    // G_SF^F (also in Eq. B.11, as printed; Table B.1: 6.952)
   double g_sf_l = 50.2;       // G_SF^l, 1/m (row "G_SF^l, G_SE^l")
   double l_off_sf = 0.000073;   // m, l_off,SF
-  double g_sf_fa = 2.02;      // G_SF^{F,A}
+  double g_sf_fa = 2.78851;   // G_SF^{F,A} (2.02)
   double g_se_f = 255.199;    // G_SE^F
   double g_se_l = 50.2;       // G_SE^l, 1/m
-  double c_ee = 0.73;         // C_EE
+  double c_ee = 0.582704;     // C_EE (0.73)
   double g_wf_f = 1.0;        // G_WF^F of Eq. B.13 (not in Table B.1: README)
   double c_wf = 0.2058;       // C_WF
   // Swing, Eq. B.15-B.20 / 3.33-3.38.
   double g_sf_y = 0.009;      // G_SF^Y
   double g_sf_ls = 569.6;     // G_SF^l of Eq. B.15 (the second "G_SF^l" row: README)
   double g_se_y = 0.009;      // G_SE^Y
-  double g_ee_y = 0.017;      // G_EE^Y
+  double g_ee_y = 0.354457;   // G_EE^Y (0.017)
   double g_ee_l = 543.8;      // G_EE^l, 1/m (row "G_EF^l, G_EE^l")
-  double g_ef_y = 0.017;      // G_EF^Y
+  double g_ef_y = 0.22406;    // G_EF^Y (0.017)
   double g_ef_l = 543.8;      // G_EF^l, 1/m
   double l_off_ef = 0.001085;   // m, l_off,EF
   double g_we_y = 0.017;      // G_WE^Y (not in Table B.1: README)
@@ -81,6 +87,11 @@ struct ReflexParams {
 // Throws std::invalid_argument naming the first non-finite field (or length_scale <= 0).
 void validate(const ReflexParams& params);
 
+// The gains as the thesis gives them: Table B.1's optimized values (and the README's choices
+// where it gives none), Eq. B.4 without the F+ term. The in-class defaults above are the
+// robot's, tuned from these by `felis optimize stability` (README, "Parameters").
+ReflexParams table_b1_reflex_params();
+
 // Inputs of one leg's laws. For a hindlimb A, B, C = contralateral hindlimb, ipsilateral
 // forelimb, contralateral forelimb (App. B.1); for a forelimb the same roles mirrored
 // (contralateral forelimb, ipsilateral hindlimb, contralateral hindlimb; README).
@@ -90,6 +101,7 @@ struct ReflexInputs {
   double f_a = 0, f_b = 0, f_c = 0;  // F_leg^A, F_leg^B, F_leg^C
   std::array<double, 4> y{};   // PF activations θ_1..4 of the leg (Y of the laws)
   std::array<double, kMaxMuscles> stretch{};  // l_CE - l_opt per muscle, m (unscaled)
+  std::array<double, kMaxMuscles> force{};    // F / F_max per muscle, of the last tick (F+)
   std::array<double, 4> l_ct{};  // hind: l_CT,1 (BFA), l_CT,2 (IP); fore: l_CT,3..6 (SF,SE,EE,EF)
 };
 

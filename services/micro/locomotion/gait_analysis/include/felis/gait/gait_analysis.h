@@ -111,7 +111,29 @@ GaitLabel classify(double lateral_phase, double duty_mean, double left_right_pha
 
 GaitAnalysis analyze_gait(const GaitRecording& recording, const GaitAnalysisParams& params = {});
 
+// The gait over a time window: the strides that lie within [t0, t1].
+struct GaitSummary {
+  double t0 = 0, t1 = 0;
+  std::size_t strides = 0;
+  std::array<double, kLegs> duty{};  // mean duty factor per foot over the strides (-1: none)
+  double lateral_phase = -1;         // circular mean of the strides' lateral phases
+  GaitLabel label = GaitLabel::kNone;  // the label of the most strides (kNone: no strides)
+  double speed = 0;                  // m/s, mean stride speed
+};
+GaitSummary summarize(const GaitAnalysis& analysis, double t0, double t1);
+
+// Whether the gait after differs from the gait before (e.g. around a leg injury): another
+// majority label, a lateral phase moved by at least `phase_change` (circular), or some foot's duty
+// factor moved by at least `duty_change`. False when either window has no strides.
+struct GaitChangeThresholds {
+  double phase_change = 0.05;
+  double duty_change = 0.05;
+};
+bool gait_changed(const GaitSummary& before, const GaitSummary& after,
+                  const GaitChangeThresholds& thresholds = {});
+
 // One JSON object (no trailing newline) with the summary and the segments, for benches/tools.
 std::string to_json(const GaitAnalysis& analysis);
+std::string to_json(const GaitSummary& summary);
 
 }  // namespace felis::gait
