@@ -37,7 +37,7 @@ std::string injury_json(const felis::tools::EpisodeSpec& spec, const felis::tool
 int main(int argc, char** argv) {
   double seconds = 10, speed = 1.0, ramp = 0, settle = 0.5;
   std::string config, servo_reference, mode = "position", world = "flat";
-  double amplitude = 0.02, report = 1.0;
+  double amplitude = 0.02, report = 1.0, field_length = 10.0;
   std::uint64_t seed = 1;
   bool quiet = false;
   int trace_leg = -1;
@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
   app.add_option("--world", world, "flat | rough")->capture_default_str();
   app.add_option("--amplitude", amplitude, "Rough terrain: max |height| (m)")->capture_default_str();
   app.add_option("--seed", seed, "Rough terrain seed")->capture_default_str();
+  app.add_option("--field-length", field_length, "Rough terrain: field length ahead of the start (m)")
+      ->capture_default_str()->check(CLI::Range(1.0, 198.0));
   app.add_flag("--quiet", quiet, "Only the summary line");
   app.add_option("--trace", trace_leg, "Print every tick of this leg (0 lf, 1 rf, 2 lh, 3 rh)");
   app.add_option("--report", report, "Seconds between progress lines")->capture_default_str()->check(CLI::Range(0.005, 3600.0));
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--world: " + world + " (expected flat | rough)");
     }
     spec.world.amplitude = amplitude;
+    spec.world.length = field_length;
     spec.world.seed = seed;
     spec.seconds = seconds;
     spec.settle = settle;

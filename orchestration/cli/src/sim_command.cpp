@@ -87,26 +87,14 @@ std::vector<v1::Annotation> gait_annotations(const gait::GaitAnalysis& a, const 
     an.set_source("felis sim run: gait analysis");
     an.set_kind("gait");
     an.set_label(gait::to_string(seg.label));
-    std::vector<double> phases;
-    double duty = 0, speed = 0;
-    std::size_t n = 0;
-    for (const auto& st : a.strides) {
-      if (st.t0 < seg.t0 - 1e-9 || st.t1 > seg.t1 + 1e-9) continue;
-      phases.push_back(st.lateral_phase);
-      duty += st.duty_mean;
-      speed += st.speed;
-      ++n;
-    }
     add_field(an, "strides", static_cast<double>(seg.strides));
     if (provision) {
       add_field(an, "speed_stimulus_from", provision->speed_stimulus_at(seg.t0));
       add_field(an, "speed_stimulus_to", provision->speed_stimulus_at(seg.t1));
     }
-    if (n > 0) {
-      add_field(an, "lateral_phase", gait::circular_mean(phases));
-      add_field(an, "duty_factor", duty / n);
-      add_field(an, "speed_m_s", speed / n);
-    }
+    add_field(an, "lateral_phase", seg.lateral_phase);
+    add_field(an, "duty_factor", seg.duty_mean);
+    add_field(an, "speed_m_s", seg.speed);
   }
   return out;
 }

@@ -193,6 +193,75 @@ TEST(SweepProblem, GenomeIsTableThreeTwoPlusTheGStimShapeAndItsFileLoadsBack) {
   EXPECT_TRUE(std::isfinite(q.make_evaluator()->evaluate(*q.initial)));
 }
 
+TEST(StabilityFitness, RewardsDistanceAndAStraightHeadingAndPenalizesFalls) {
+  opt::StabilityProblemOptions o;
+  o.episodes = {{0.5, 10.0, {}}, {1.0, 10.0, {}}};
+  std::vector<EpisodeResult> r = with_distances({2.0, 3.0});
+  const double f = opt::stability_fitness(r, o);
+  EXPECT_NEAR(f, 1 / (1 + std::exp(2.0)) + 1 / (1 + std::exp(3.0)), 1e-12);
+  r[0].heading_drift = -0.5;
+  EXPECT_NEAR(opt::stability_fitness(r, o) - f, 0.2 * 0.5, 1e-12);
+  r[1].fell = true;
+  r[1].fell_at = 5.0;
+  EXPECT_NEAR(opt::stability_fitness(r, o) - f, 0.1 + 10.0 * 0.75, 1e-12);
+}
+
+TEST(StabilityProblem, KeyGenesStartFromTheBaseAndFillEveryKeyOfTheResultFile) {
+  const opt::Problem p = opt::stability_problem(opt::load_base_params(""), opt::StabilityProblemOptions{});
+  const auto genes = opt::stability_genes();
+  ASSERT_EQ(p.genome.size(), genes.size());
+  ASSERT_TRUE(p.initial.has_value());
+  const loco::LocomotionParams d;
+  std::size_t hind_l_opt = genes.size(), va_fplus = genes.size();
+  for (std::size_t k = 0; k < genes.size(); ++k) {
+    if (genes[k].name == "hind_l_opt") hind_l_opt = k;
+    if (genes[k].name == "g_va_fplus") va_fplus = k;
+  }
+  ASSERT_LT(hind_l_opt, genes.size());
+  ASSERT_LT(va_fplus, genes.size());
+  EXPECT_EQ((*p.initial)[va_fplus], d.reflex.hind.g_va_fplus);
+  opt::Genome g = *p.initial;
+  g[hind_l_opt] = 0.0456;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  for (const auto& m : loaded.limb.hind) EXPECT_EQ(m.muscle.l_opt, 0.0456);
+  EXPECT_EQ(loaded.limb.fore[loco::kSf].muscle.l_opt, d.limb.fore[loco::kSf].muscle.l_opt);
+  opt::StabilityProblemOptions shorter;
+  shorter.episodes = {{0.5, 0.3, {felis::tools::WorldKind::kRough, 0.02, 1, 10.0}}};
+  const opt::Problem q = opt::stability_problem(opt::load_base_params(""), shorter);
+  EXPECT_TRUE(std::isfinite(q.make_evaluator()->evaluate(*q.initial)));
+}
+
+TEST(SweepProblem, SwingOnlyKeepsTheRhythmCouplingAndAGuardEpisodeCountsItsFall) {
+  opt::SweepProblemOptions o;
+  o.swing_only = true;
+  const opt::Problem p = opt::sweep_problem(opt::load_base_params(""), o);
+  ASSERT_EQ(p.genome.size(), 12u);  // r_16..r_23 and the G_STIM shape
+  EXPECT_EQ(p.genome.genes[0].name, "r16");
+  opt::Genome g = *p.initial;
+  g[0] = 0.75;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  EXPECT_EQ(loaded.rhythm.w_rg, loco::default_rhythm_params().w_rg);
+  EXPECT_EQ(loaded.rhythm.w_sr[0][0], 0.75);  // r_16: w_SR of legs 1 and 4 to RG 1
+  EpisodeResult sweep, guard;
+  guard.fell = true;
+  guard.fell_at = 0.0;
+  o.guard_seconds = 30;
+  EXPECT_NEAR(opt::sweep_fitness({sweep, guard}, o) - opt::sweep_fitness({sweep}, o), o.fall_penalty, 1e-12);
+}
+
+TEST(InjuryProblem, WithTurningAddsTheHeadingHoldGains) {
+  opt::InjuryProblemOptions o;
+  o.with_turning = true;
+  const opt::Problem p = opt::injury_problem(opt::load_base_params(""), o);
+  ASSERT_EQ(p.genome.size(), 19u);
+  EXPECT_EQ(p.genome.genes[16].name, "turn_gain");
+  opt::Genome g = *p.initial;
+  g[18] = 1.25;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  EXPECT_EQ(loaded.turn_ki, 1.25);
+  EXPECT_EQ(loaded.turn_kp, loco::LocomotionParams{}.turn_kp);
+}
+
 // The optimizer's shipped outputs (services/micro/locomotion/config/optimized) load, validate
 // and record how they were made.
 TEST(ShippedParameterFiles, LoadAndRecordTheirProvenance) {

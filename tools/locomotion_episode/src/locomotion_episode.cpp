@@ -29,6 +29,8 @@ sim::World make_world(const WorldSpec& spec) {
   sim::RoughTerrainParams p;
   p.seed = spec.seed;
   p.amplitude = spec.amplitude;
+  p.size = spec.length + 2.0;
+  p.center_x = 0.5 * p.size - 2.0;
   return sim::rough_world(p);
 }
 
@@ -48,6 +50,9 @@ void check(const EpisodeSpec& spec) {
   const auto fail = [](const std::string& what) { throw std::invalid_argument("EpisodeSpec: " + what); };
   if (!(spec.seconds > 0) || !std::isfinite(spec.seconds)) fail("seconds must be > 0");
   if (!(spec.settle >= 0) || !std::isfinite(spec.settle)) fail("settle must be >= 0");
+  if (spec.world.kind == WorldKind::kRough && !(spec.world.length >= 1 && spec.world.length <= 198)) {
+    fail("world.length must be in [1, 198] m");
+  }
   if (!std::isfinite(spec.stimulus.start) || !std::isfinite(spec.stimulus.ramp)) {
     fail("stimulus must be finite");
   }
@@ -219,6 +224,7 @@ EpisodeResult EpisodeRunner::run(const EpisodeSpec& spec, const TickObserver& ob
   const auto key = std::make_tuple(static_cast<int>(spec.world.kind),
                                    spec.world.kind == WorldKind::kRough ? spec.world.amplitude : 0.0,
                                    spec.world.kind == WorldKind::kRough ? spec.world.seed : 0,
+                                   spec.world.kind == WorldKind::kRough ? spec.world.length : 0.0,
                                    settle_ticks(spec), spec.params.rhythm.dt);
   auto it = settled_.find(key);
   if (it == settled_.end()) {

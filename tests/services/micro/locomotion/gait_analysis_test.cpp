@@ -107,6 +107,11 @@ TEST(GaitAnalysis, SegmentsFollowATransition) {
   EXPECT_EQ(a.segments.back().label, GaitLabel::kTrot);
   EXPECT_GE(a.segments.front().strides, 4u);
   EXPECT_GE(a.segments.back().strides, 6u);
+  EXPECT_NEAR(a.segments.front().lateral_phase, 0.25, 0.02);
+  EXPECT_NEAR(a.segments.front().duty_mean, 0.72, 0.02);
+  EXPECT_NEAR(a.segments.front().speed, 0.5, 0.01);
+  EXPECT_NEAR(a.segments.back().lateral_phase, 0.5, 0.02);
+  EXPECT_NEAR(a.segments.back().duty_mean, 0.52, 0.02);
 }
 
 TEST(GaitAnalysis, SummaryOfAWindowAndTheGaitChangeAcrossIt) {

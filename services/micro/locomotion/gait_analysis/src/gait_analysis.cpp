@@ -163,14 +163,27 @@ GaitAnalysis analyze_gait(const GaitRecording& rec, const GaitAnalysisParams& p)
     s.label = classify(s.lateral_phase, s.duty_mean, s.left_right_phase, p.thresholds);
     a.strides.push_back(s);
   }
+  std::vector<double> phases;
+  const auto close_segment = [&] {
+    GaitSegment& g = a.segments.back();
+    g.duty_mean /= static_cast<double>(g.strides);
+    g.speed /= static_cast<double>(g.strides);
+    g.lateral_phase = circular_mean(phases);
+    phases.clear();
+  };
   for (const auto& s : a.strides) {
     if (!a.segments.empty() && a.segments.back().label == s.label) {
       a.segments.back().t1 = s.t1;
       ++a.segments.back().strides;
     } else {
-      a.segments.push_back({s.t0, s.t1, s.label, 1});
+      if (!a.segments.empty()) close_segment();
+      a.segments.push_back({s.t0, s.t1, s.label, 1, 0.0, -1.0, 0.0});
     }
+    a.segments.back().duty_mean += s.duty_mean;
+    a.segments.back().speed += s.speed;
+    phases.push_back(s.lateral_phase);
   }
+  if (!a.segments.empty()) close_segment();
   if (!a.strides.empty()) {
     const double t0 = a.strides.front().t0;
     const double t1 = a.strides.back().t1;
@@ -258,8 +271,11 @@ std::string to_json(const GaitAnalysis& a) {
   out += ",\"segments\":[";
   for (std::size_t k = 0; k < a.segments.size(); ++k) {
     const auto& s = a.segments[k];
-    std::snprintf(buf, sizeof buf, "%s{\"t0\":%.3f,\"t1\":%.3f,\"label\":\"%s\",\"strides\":%zu}",
-                  k ? "," : "", s.t0, s.t1, to_string(s.label), s.strides);
+    std::snprintf(buf, sizeof buf,
+                  "%s{\"t0\":%.3f,\"t1\":%.3f,\"label\":\"%s\",\"strides\":%zu,\"duty_mean\":%.3f,"
+                  "\"lateral_phase\":%.3f,\"speed\":%.4f}",
+                  k ? "," : "", s.t0, s.t1, to_string(s.label), s.strides, s.duty_mean,
+                  s.lateral_phase, s.speed);
     out += buf;
   }
   out += "]}";

@@ -42,6 +42,8 @@ struct WorldSpec {
   WorldKind kind = WorldKind::kFlat;
   double amplitude = 0.02;  // m, rough: max |height| (sim::RoughTerrainParams)
   std::uint64_t seed = 1;   // rough: terrain seed
+  double length = 10.0;     // m, rough: the field reaches this far ahead of the start (x); it
+                            // starts 2 m behind and is as wide as it is long
 };
 sim::World make_world(const WorldSpec& spec);
 
@@ -132,8 +134,8 @@ class EpisodeRunner {
  private:
   struct Settled;
   robot::RobotDescription robot_;
-  // (world kind, amplitude, terrain seed, settle ticks, tick) -> the plant settled in that world
-  std::map<std::tuple<int, double, std::uint64_t, long, double>, std::unique_ptr<Settled>> settled_;
+  // (world kind, amplitude, terrain seed, field length, settle ticks, tick) -> the plant settled
+  std::map<std::tuple<int, double, std::uint64_t, double, long, double>, std::unique_ptr<Settled>> settled_;
 };
 
 }  // namespace felis::tools

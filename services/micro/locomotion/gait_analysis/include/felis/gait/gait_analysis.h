@@ -89,6 +89,9 @@ struct GaitSegment {
   double t0 = 0, t1 = 0;
   GaitLabel label = GaitLabel::kNone;
   std::size_t strides = 0;
+  double duty_mean = 0;       // mean over its strides
+  double lateral_phase = -1;  // circular mean over its strides
+  double speed = 0;           // m/s, mean over its strides
 };
 
 struct GaitAnalysis {
