@@ -94,7 +94,11 @@ RhythmParams rhythm_params_from_r(const std::array<double, 23>& r, const RhythmP
   return p;
 }
 
-RhythmParams default_rhythm_params() { return rhythm_params_from_r(kDefaultR, RhythmParams{}); }
+RhythmParams default_rhythm_params() {
+  RhythmParams p = rhythm_params_from_r(kDefaultR, RhythmParams{});
+  p.w_ns = kDefaultWns;
+  return p;
+}
 
 RhythmState initial_rhythm_state(const RhythmParams& /*params*/) {
   RhythmState s;

@@ -65,6 +65,13 @@ RhythmParams rhythm_params_from_r(const std::array<double, 23>& r, const RhythmP
 // 0.6, 0.6, 0, 1.8), no force or swing feedback: a lateral-sequence walk rhythm (lateral phase
 // 0.25) with a 0.5 s period at S_STIM = 1, until the optimizer (SPEC §6.5) replaces it.
 inline constexpr std::array<double, 23> kDefaultR = {4, 0, 1.8, 0.6, 0.6, 0, 1.8};
+// The shipped w_NS (row receiver RG i, column injured leg j; legs lf, rf, lh, rh): `felis optimize
+// injury` (Eq. 3.22) on the robot's defaults, config/optimized/injury_ssga_seed23.yaml (README).
+inline constexpr Matrix4 kDefaultWns = {{
+    {0.004267846347673787, 1.26931, 0.7946024437726903, 1.94404},
+    {-1.8040787295842953, -0.0206634, 1.40269, 1.1942971736644934},
+    {1.2161256947593246, -0.26684985276560563, 0.378707, 2.66528},
+    {-1.7853774147735055, 0.271356, -1.3578575372275388, 0.593099}}};
 RhythmParams default_rhythm_params();
 // The permutation of Table 3.2 for r_1 (1..6): neuron ids (0-based) of A, B, C among 1, 2, 3.
 std::array<std::size_t, 3> rg_permutation(int r1);
