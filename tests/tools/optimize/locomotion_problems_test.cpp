@@ -105,7 +105,9 @@ TEST(InjuryProblem, SixteenNociceptorWeightsIntoTheBaseFile) {
   ASSERT_EQ(p.genome.size(), 16u);
   EXPECT_EQ(p.genome.genes[1].name, "w_ns_lf_rf");
   ASSERT_TRUE(p.initial.has_value());
-  EXPECT_EQ(*p.initial, opt::Genome(16, 0.0));
+  opt::Genome defaults;  // the base file's w_NS, row by row
+  for (const auto& row : loco::default_rhythm_params().w_ns) defaults.insert(defaults.end(), row.begin(), row.end());
+  EXPECT_EQ(*p.initial, defaults);
   opt::Genome g(16);
   for (std::size_t k = 0; k < 16; ++k) g[k] = 0.25 * static_cast<double>(k) - 2;
   const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "felis/gait/gait_analysis.h"
+#include "felis/locomotion/config.h"
+#include "felis/optimize/locomotion_problems.h"
 #include "felis/tools/locomotion_episode.h"
 
 namespace {
@@ -97,3 +99,15 @@ TEST_P(LegInjury, KeepsWalkingStraightWithAChangedGait) {
 
 INSTANTIATE_TEST_SUITE_P(EachLeg, LegInjury, ::testing::Values(0u, 1u, 2u, 3u),
                          [](const auto& leg) { return std::string(felis::locomotion::kLegNames[leg.param]); });
+
+// Th. 3.2.3.1, Fig. 3.15: with the shipped sweep parameters (config/optimized, not the defaults:
+// README) one S_STIM ramp 0.5 -> 2.5 over 24 s shows four of the thesis's gaits in its order
+// (walk, amble, pace, symmetrical walk, trot), each in a segment of at least 2 strides.
+TEST(GaitSweep, ShippedSweepParametersShowFourGaitsInTheThesisOrder) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kFlat, 24.0, 0.5);
+  spec.stimulus = {0.5, 2.0 / 24.0};
+  spec.params = felis::locomotion::load_locomotion_params(FELIS_SWEEP_PARAMS);
+  const EpisodeResult e = felis::tools::run_episode(spec);
+  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
+  EXPECT_GE(felis::optimize::gait_order_score(e.gait, 2), 4u) << felis::gait::to_json(e.gait);
+}
