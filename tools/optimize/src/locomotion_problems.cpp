@@ -47,6 +47,19 @@ std::vector<double> flat(const loco::Matrix4& m) {
 
 double sigmoid_of(double x) { return 1.0 / (1.0 + std::exp(x)); }  // 1 / (1 + exp(x))
 
+// An episode at constant S_STIM that ends at the first fall and keeps no gait recording.
+tools::EpisodeSpec constant_episode(const tools::WorldSpec& world, double seconds, double speed,
+                                    const loco::LocomotionParams& p) {
+  tools::EpisodeSpec spec;
+  spec.world = world;
+  spec.seconds = seconds;
+  spec.stimulus = tools::StimulusSchedule::constant(speed);
+  spec.params = p;
+  spec.stop_on_fall = true;
+  spec.record_gait = false;
+  return spec;
+}
+
 }  // namespace
 
 Problem make_episode_problem(EpisodeProblem problem) {
@@ -143,16 +156,7 @@ Problem gait_problem(const node::Params& base, const GaitProblemOptions& options
   };
   e.episodes = [options](const loco::LocomotionParams& p) {
     std::vector<tools::EpisodeSpec> specs;
-    for (double s : options.speeds) {
-      tools::EpisodeSpec spec;
-      spec.world = options.world;
-      spec.seconds = options.episode_seconds;
-      spec.stimulus = tools::StimulusSchedule::constant(s);
-      spec.params = p;
-      spec.stop_on_fall = true;
-      spec.record_gait = false;
-      specs.push_back(spec);
-    }
+    for (double s : options.speeds) specs.push_back(constant_episode(options.world, options.episode_seconds, s, p));
     return specs;
   };
   e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return gait_fitness(r, options); };
@@ -253,14 +257,8 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     spec.record_gait = true;
     std::vector<tools::EpisodeSpec> specs{spec};
     if (options.guard_seconds > 0) {
-      tools::EpisodeSpec guard;
-      guard.world = {tools::WorldKind::kRough, options.world.amplitude, 1};
-      guard.seconds = options.guard_seconds;
-      guard.stimulus = tools::StimulusSchedule::constant(options.guard_speed);
-      guard.params = p;
-      guard.stop_on_fall = true;
-      guard.record_gait = false;
-      specs.push_back(guard);
+      const tools::WorldSpec rough{tools::WorldKind::kRough, options.world.amplitude, 1};
+      specs.push_back(constant_episode(rough, options.guard_seconds, options.guard_speed, p));
     }
     return specs;
   };
@@ -356,14 +354,7 @@ Problem stability_problem(const node::Params& base, const StabilityProblemOption
   e.episodes = [options](const loco::LocomotionParams& p) {
     std::vector<tools::EpisodeSpec> specs;
     for (const StabilityEpisode& ep : options.episodes) {
-      tools::EpisodeSpec spec;
-      spec.world = ep.world;
-      spec.seconds = ep.seconds;
-      spec.stimulus = tools::StimulusSchedule::constant(ep.speed);
-      spec.params = p;
-      spec.stop_on_fall = true;
-      spec.record_gait = false;
-      specs.push_back(spec);
+      specs.push_back(constant_episode(ep.world, ep.seconds, ep.speed, p));
     }
     return specs;
   };
@@ -411,14 +402,9 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
   e.episodes = [options](const loco::LocomotionParams& p) {
     std::vector<tools::EpisodeSpec> specs;
     for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
-      tools::EpisodeSpec spec;
-      spec.world = options.world;
-      spec.seconds = options.injury_time + options.seconds_after;
-      spec.stimulus = tools::StimulusSchedule::constant(options.speed);
+      tools::EpisodeSpec spec =
+          constant_episode(options.world, options.injury_time + options.seconds_after, options.speed, p);
       spec.injury = tools::LegInjury{leg, options.injury_time, options.mode, options.factor};
-      spec.params = p;
-      spec.stop_on_fall = true;
-      spec.record_gait = false;
       specs.push_back(spec);
     }
     return specs;

@@ -24,7 +24,8 @@ void validate(const ReflexParams& p) {
   const std::pair<double, const char*> fields[] = {
       {h.g_bfa_f, "hind.g_bfa_f"}, {h.g_bfa_l, "hind.g_bfa_l"}, {h.g_ip_f, "hind.g_ip_f"},
       {h.g_ip_l, "hind.g_ip_l"}, {h.l_off_bfa, "hind.l_off_bfa"}, {h.c_bfp_st, "hind.c_bfp_st"},
-      {h.g_bfp_f_st, "hind.g_bfp_f_st"}, {h.g_va_f, "hind.g_va_f"}, {h.g_va_fplus, "hind.g_va_fplus"}, {h.g_bfa_y, "hind.g_bfa_y"},
+      {h.g_bfp_f_st, "hind.g_bfp_f_st"}, {h.g_va_f, "hind.g_va_f"},
+      {h.g_va_fplus, "hind.g_va_fplus"}, {h.g_bfa_y, "hind.g_bfa_y"},
       {h.g_bfa_ls, "hind.g_bfa_ls"}, {h.g_ip_y, "hind.g_ip_y"}, {h.g_ip_ls, "hind.g_ip_ls"},
       {h.l_off_ip, "hind.l_off_ip"}, {h.g_va_y, "hind.g_va_y"}, {h.c_va, "hind.c_va"},
       {h.g_bfp_y, "hind.g_bfp_y"}, {h.c_bfp, "hind.c_bfp"}, {h.g_bfp_f_sw, "hind.g_bfp_f_sw"},

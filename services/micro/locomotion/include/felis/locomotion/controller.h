@@ -134,7 +134,7 @@ struct LegSnapshot {
   double phase = 0;          // time since the last burst onset / last cycle period, [0, 1)
   double swing_time = 0;     // s in the current swing (0 in stance)
   bool pf_peaked = false;    // a PF activation of this swing has exceeded swing_release
-  double force = 0;          // F_leg, ground force over body weight
+  double force = 0;          // F_leg: ground force over the load unit, low-passed (load_filter_time)
   std::array<MuscleState, kMaxMuscles> muscles{};  // fore: SF SE EE EF WE WF, hind: IP BFA BFP VA
   std::size_t muscle_count = 0;
   double torque_hip = 0, torque_knee = 0;  // N m, muscle torques on hip_y and knee
