@@ -85,6 +85,8 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
   app.add_option("--stability-speed", c.stability_speed, "stability: S_STIM of the rough-ground episodes")->capture_default_str();
   app.add_option("--stability-seconds", c.stability_seconds, "stability: seconds of each rough-ground episode")->capture_default_str();
   app.add_option("--stability-seeds", c.stability_seeds, "stability: terrain seeds, one rough-ground episode each")->capture_default_str();
+  app.add_option("--stability-field-length", c.stability_field_length, "stability: rough field length ahead of the start (m)")
+      ->capture_default_str()->check(CLI::Range(1.0, 198.0));
   app.add_option("--stability-flat-seconds", c.stability_flat_seconds, "stability: seconds of the flat episode at S_STIM 1 (0: none)")->capture_default_str();
   app.add_option("--dim", c.dim, "sphere, rastrigin: dimension")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", c.quiet, "No progress lines");
@@ -106,7 +108,8 @@ void finish_options(OptimizeCommand& c) {
   c.stability.fall_penalty = c.gait.fall_penalty;
   c.stability.episodes.clear();
   for (std::uint64_t seed : c.stability_seeds) {
-    c.stability.episodes.push_back({c.stability_speed, c.stability_seconds, {tools::WorldKind::kRough, c.amplitude, seed}});
+    c.stability.episodes.push_back(
+        {c.stability_speed, c.stability_seconds, {tools::WorldKind::kRough, c.amplitude, seed, c.stability_field_length}});
   }
   if (c.stability_flat_seconds > 0) c.stability.episodes.push_back({1.0, c.stability_flat_seconds, {}});
   c.injury.fall_penalty = c.gait.fall_penalty;
