@@ -208,6 +208,25 @@ TEST(StabilityFitness, RewardsDistanceAndAStraightHeadingAndPenalizesFalls) {
   EXPECT_NEAR(opt::stability_fitness(r, o) - f, 0.1 + 10.0 * 0.75, 1e-12);
 }
 
+TEST(StabilityFitness, SpeedShortfallAndInjuredEpisodesCount) {
+  opt::StabilityProblemOptions o;
+  o.episodes = {{1.0, 10.0, {}, 0.2}};
+  std::vector<EpisodeResult> r = with_distances({1.0});  // 1 m in 5 s: 0.2 m/s
+  const double at_speed = opt::stability_fitness(r, o);
+  r[0].sagittal = 0.5;                                   // 0.1 m/s
+  EXPECT_NEAR(opt::stability_fitness(r, o) - at_speed,
+              1 / (1 + std::exp(0.5)) - 1 / (1 + std::exp(1.0)) + 10.0 * 0.1, 1e-12);
+  o.injuries = opt::StabilityInjuries{};
+  EpisodeResult injured;
+  injured.sagittal_since_injury = 2.0;
+  injured.frontal_since_injury = -0.3;
+  r.push_back(injured);
+  const double base = opt::stability_fitness({r[0]}, o);
+  EXPECT_NEAR(opt::stability_fitness(r, o) - base, 1 / (1 + std::exp(2.0)) + 0.3, 1e-12);  // Eq. 3.22
+  const opt::Problem p = opt::stability_problem(opt::load_base_params(""), o);
+  EXPECT_EQ(p.name, "stability");
+}
+
 TEST(StabilityProblem, KeyGenesStartFromTheBaseAndFillEveryKeyOfTheResultFile) {
   const opt::Problem p = opt::stability_problem(opt::load_base_params(""), opt::StabilityProblemOptions{});
   const auto genes = opt::stability_genes();

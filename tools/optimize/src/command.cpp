@@ -87,6 +87,10 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
   app.add_option("--stability-seeds", c.stability_seeds, "stability: terrain seeds, one rough-ground episode each")->capture_default_str();
   app.add_option("--stability-field-length", c.stability_field_length, "stability: rough field length ahead of the start (m)")
       ->capture_default_str()->check(CLI::Range(1.0, 198.0));
+  app.add_option("--stability-flat-min-speed", c.stability_flat_min_speed,
+                 "stability: forward speed (m/s) the flat episode should keep; each m/s below adds 10")->capture_default_str();
+  app.add_flag("--stability-injuries", c.stability_injuries,
+               "stability: also four injured episodes (40 % at 5 s, 10 s after, S 1) scored by Eq. 3.22");
   app.add_option("--stability-flat-seconds", c.stability_flat_seconds, "stability: seconds of the flat episode at S_STIM 1 (0: none)")->capture_default_str();
   app.add_option("--dim", c.dim, "sphere, rastrigin: dimension")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", c.quiet, "No progress lines");
@@ -111,7 +115,10 @@ void finish_options(OptimizeCommand& c) {
     c.stability.episodes.push_back(
         {c.stability_speed, c.stability_seconds, {tools::WorldKind::kRough, c.amplitude, seed, c.stability_field_length}});
   }
-  if (c.stability_flat_seconds > 0) c.stability.episodes.push_back({1.0, c.stability_flat_seconds, {}});
+  if (c.stability_flat_seconds > 0) {
+    c.stability.episodes.push_back({1.0, c.stability_flat_seconds, {}, c.stability_flat_min_speed});
+  }
+  if (c.stability_injuries) c.stability.injuries = StabilityInjuries{};
   c.injury.fall_penalty = c.gait.fall_penalty;
   c.injury.mode = c.injury_mode == "limp" ? sim::InjuryMode::kLimp : sim::InjuryMode::kWeak;
   if (c.episode_seconds > 0) {

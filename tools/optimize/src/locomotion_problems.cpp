@@ -282,10 +282,17 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
 double stability_fitness(const std::vector<tools::EpisodeResult>& results,
                          const StabilityProblemOptions& o) {
   double f = 0;
-  for (std::size_t i = 0; i < results.size() && i < o.episodes.size(); ++i) {
+  for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
-    f += sigmoid_of(o.distance_scale * r.sagittal) + o.heading_weight * std::abs(r.heading_drift);
-    f += fall_term(r, o.episodes[i].seconds, o.fall_penalty);
+    if (i < o.episodes.size()) {
+      const StabilityEpisode& ep = o.episodes[i];
+      f += sigmoid_of(o.distance_scale * r.sagittal) + o.heading_weight * std::abs(r.heading_drift);
+      f += fall_term(r, ep.seconds, o.fall_penalty);
+      if (ep.min_speed > 0 && r.time > 0) f += o.speed_penalty * std::max(0.0, ep.min_speed - r.sagittal / r.time);
+    } else if (o.injuries) {
+      f += sigmoid_of(o.distance_scale * r.sagittal_since_injury) + std::abs(r.frontal_since_injury);
+      f += fall_term(r, o.injuries->injury_time + o.injuries->seconds_after, o.fall_penalty);
+    }
   }
   return f;
 }
@@ -355,6 +362,13 @@ Problem stability_problem(const node::Params& base, const StabilityProblemOption
     std::vector<tools::EpisodeSpec> specs;
     for (const StabilityEpisode& ep : options.episodes) {
       specs.push_back(constant_episode(ep.world, ep.seconds, ep.speed, p));
+    }
+    if (const auto& inj = options.injuries) {
+      for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
+        tools::EpisodeSpec spec = constant_episode({}, inj->injury_time + inj->seconds_after, inj->speed, p);
+        spec.injury = tools::LegInjury{leg, inj->injury_time, sim::InjuryMode::kWeak, inj->factor};
+        specs.push_back(spec);
+      }
     }
     return specs;
   };

@@ -44,6 +44,8 @@ struct OptimizeCommand {
   std::vector<std::uint64_t> stability_seeds = {1, 2};
   double stability_flat_seconds = 10.0;
   double stability_field_length = 10.0;
+  double stability_flat_min_speed = 0;
+  bool stability_injuries = false;
   std::string injury_mode = "weak";
   double episode_seconds = 0;        // > 0: overrides gait.episode_seconds and injury.seconds_after
   std::size_t dim = 8;               // sphere, rastrigin

@@ -105,6 +105,14 @@ struct StabilityEpisode {
   double speed = 0.5;       // S_STIM
   double seconds = 20.0;
   tools::WorldSpec world;
+  double min_speed = 0;     // m/s: each m/s of forward speed below it adds speed_penalty
+};
+// Four more episodes, one leg weakened in each (as the injury problem), scored by Eq. 3.22.
+struct StabilityInjuries {
+  double speed = 1.0;
+  double injury_time = 5.0;
+  double seconds_after = 10.0;
+  double factor = 0.4;
 };
 struct StabilityProblemOptions {
   // Slow walking on rough ground (the hardest case of SPEC §6.4) and the tuned walk on flat.
@@ -115,8 +123,11 @@ struct StabilityProblemOptions {
   double distance_scale = 1.0;   // 1/m: 1 / (1 + exp(k d^SAG)) per episode
   double heading_weight = 0.2;   // 1/rad: weight of |heading drift|
   double fall_penalty = 10.0;
+  double speed_penalty = 10.0;   // per m/s below an episode's min_speed
+  std::optional<StabilityInjuries> injuries;
 };
-// Σ over the episodes of 1 / (1 + exp(k d^SAG)) + w |heading drift| + falls.
+// Σ over the episodes of 1 / (1 + exp(k d^SAG)) + w |heading drift| + falls + speed shortfall,
+// then (with injuries) Eq. 3.22's terms of the four injured episodes.
 double stability_fitness(const std::vector<tools::EpisodeResult>& results,
                          const StabilityProblemOptions& o);
 // A gene of the stability problem: one value put into every key listed (parameter-file keys).
