@@ -111,3 +111,16 @@ TEST(GaitSweep, ShippedSweepParametersShowFourGaitsInTheThesisOrder) {
   EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
   EXPECT_GE(felis::optimize::gait_order_score(e.gait, 2), 4u) << felis::gait::to_json(e.gait);
 }
+
+// The shipped slow-walk parameters (config/optimized/stability_ssga_seed13.yaml, not the
+// defaults: README) at S_STIM 0.5 on ±2 cm rough ground; the note gives the 240 s / 10-seed runs.
+TEST(SlowWalkParameters, WalksSixtySecondsAtHalfSpeedStimulusOnRoughTerrainSeedsTheyWereNotTunedOn) {
+  for (std::uint64_t seed : {2u, 6u}) {
+    EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 60.0, 0.5, seed);
+    spec.world.length = 30.0;
+    spec.params = felis::locomotion::load_locomotion_params(FELIS_SLOW_WALK_PARAMS);
+    const EpisodeResult e = felis::tools::run_episode(spec);
+    EXPECT_FALSE(e.fell) << "seed " << seed << " fell at " << e.fell_at << " s";
+    EXPECT_GT(e.sagittal, 4.0) << "seed " << seed;
+  }
+}

@@ -1,0 +1,175 @@
+# Produced by felis optimize (tools/optimize, SPEC 6.5): slow walking on rough ground and the flat walk, over the musculoskeletal layer (App. B)
+# command: /work/runs/bin/felis-opt optimize stability --base-params injury_s23.yaml --stability-seconds 100 --stability-seeds 8 1 --stability-field-length 30 --population 16 --generations 5 --threads 1 --seed 13 --mutation-sigma 0.08 --out /work/runs/opt/stability_s13.yaml --resume
+# problem: stability
+# algorithm: ssga (population 16, batch 4, tournament 3, crossover blx rate 0.9, mutation rate 0.0434783 sigma 0.08)
+# seed: 13
+# generations: 5
+# evaluations: 80
+# best_fitness: 0.32925724401675144
+# base_params: injury_s23.yaml
+# workers: 1, wall seconds 360.452, host vm
+# finished: 2026-12-14T02:07:16Z
+rhythm:
+  tau: 1.2
+  T: 1.0
+  b: 1.5
+  tau_f: 12.0
+  literal_v_term: false
+  alpha0: [3.45, 3.45, 3.45, 3.45]
+  w_rg: [0.0, 1.8, 0.0, 0.6, 1.8, 0.0, 0.6, 0.0, 0.6, 0.0, 0.0, 1.8, 0.0, 0.6, 1.8, 0.0]
+  w_fr: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  w_sr: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  w_ns: [0.004267846347673787, 1.26931, 0.7946024437726903, 1.94404, -1.8040787295842953, -0.0206634, 1.40269, 1.1942971736644934, 1.2161256947593246, -0.26684985276560563, 0.378707, 2.66528, -1.7853774147735055, 0.271356, -1.3578575372275388, 0.593099]
+  nociceptor_form: "additive"
+  mu_hl: 1.676
+  lambda_hl: 2.0
+  eta_hl: 2.0
+  mu_fl: 0.501
+  lambda_fl: 2.04
+  eta_fl: 1.0
+  theta: 0.1
+  gamma_ref: 0.2
+  R: 12.5
+  dt: 0.005
+  max_substep: 0.005
+  r: []
+pattern:
+  phi_fore: [0.034, 12.0, 12.0, 0.034]
+  psi_fore: [20.0, 10.0, 10.0, 20.0]
+  phi_hind: [0.034, 0.23, 0.23, 0.034]
+  psi_hind: [13.234, 29.756, 29.756, 13.234]
+  spikes_per_unit: 19.663579608272467
+reflex:
+  hind:
+    s0: [0.01, 0.01, 0.01, 0.01]
+    g_bfa_f: 1.8142239396291069
+    g_bfa_l: 1080.0
+    g_ip_f: 3.455
+    g_ip_l: 1080.0
+    l_off_bfa: 0.000247
+    c_bfp_st: 0.8567003281981848
+    g_bfp_f_st: 0.38540771394168094
+    g_va_f: 1.0467983042876208
+    g_va_fplus: 1.7595668417445016
+    g_bfa_y: 1.0
+    g_bfa_ls: 238.2
+    g_ip_y: 0.19260193612442103
+    g_ip_ls: 238.2
+    l_off_ip: 0.000247
+    g_va_y: 1.4947164801701804
+    c_va: 0.3439340251933561
+    g_bfp_y: 0.3095936058389093
+    c_bfp: 0.199
+    g_bfp_f_sw: 0.379
+  fore:
+    s0: [0.01, 0.01, 0.01, 0.01, 0.01, 0.01]
+    g_sf_f: 1.6567478372108062
+    g_sf_l: 50.2
+    l_off_sf: 7.3e-05
+    g_sf_fa: 3.7074087132695754
+    g_se_f: 255.199
+    g_se_l: 50.2
+    c_ee: 0.3508275177363215
+    g_wf_f: 1.0
+    c_wf: 0.2058
+    g_sf_y: 0.009
+    g_sf_ls: 569.6
+    g_se_y: 0.009
+    g_ee_y: 0.4275269549370386
+    g_ee_l: 543.8
+    g_ef_y: 0.24621816733946897
+    g_ef_l: 543.8
+    l_off_ef: 0.001085
+    g_we_y: 0.017
+    g_wf_y: 0.017
+  length_scale: 0.05
+muscles:
+  hind:
+    ip:
+      f_max: 120.0
+      l_opt: 0.07531338834904913
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: -0.03
+      r_knee: 0.0
+    bfa:
+      f_max: 200.0
+      l_opt: 0.07531338834904913
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.03
+      r_knee: 0.0
+    bfp:
+      f_max: 150.0
+      l_opt: 0.07531338834904913
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.02
+      r_knee: 0.018469333557362955
+    va:
+      f_max: 200.0
+      l_opt: 0.07531338834904913
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.0
+      r_knee: -0.03
+  fore:
+    sf:
+      f_max: 200.0
+      l_opt: 0.04958215877895168
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.03
+      r_knee: 0.0
+    se:
+      f_max: 120.0
+      l_opt: 0.04958215877895168
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: -0.03
+      r_knee: 0.0
+    ee:
+      f_max: 200.0
+      l_opt: 0.04958215877895168
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.0
+      r_knee: -0.03
+    ef:
+      f_max: 120.0
+      l_opt: 0.04958215877895168
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.0
+      r_knee: 0.03
+    we:
+      f_max: 60.0
+      l_opt: 0.08
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.0
+      r_knee: 0.0
+    wf:
+      f_max: 60.0
+      l_opt: 0.08
+      l_slack: 0.05
+      v_max: 12.0
+      r_hip: 0.0
+      r_knee: 0.0
+  substeps: 2
+servo_reference: "posture"
+posture: "stand"
+touchdown_force: 2.0
+min_swing_time: 0.08
+swing_release: 0.5
+max_swing_time: 0.44652471981044656
+turn_gain: 0.2
+turn_kp: 0.3
+turn_ki: 0.6
+turn_integral_limit: 1.0
+body_weight: 0.0
+load_share: 0.48927597823305197
+load_filter_time: 0.04867667860747865
+reference_stiffness: 0.0
+goal_stiffness: 16.702078530579467
+goal_damping: 0.29586177004543757
