@@ -58,9 +58,8 @@ struct LocomotionParams {
   // F_j = foot force / (load_share x body weight): 1/4 would make F_j ~ 1 for a leg carrying its
   // static share, the scale on which App. B's products F^A F^B switch the stance muscles.
   double load_share = 0.384401;
-  // s: first-order low-pass of the load afferents F_j (Golgi tendon organ and conduction lag,
-  // README): unfiltered, the stance laws' cross-products F^A F^B (Eq. B.3, B.4, B.11) drive the
-  // fore and hind pairs into a bouncing limit cycle even at S_STIM 0. 0: unfiltered.
+  // s: first-order low-pass of the load afferents F_j (Golgi tendon organ and conduction lag;
+  // README reading 15, a constant the thesis does not give). 0: unfiltered.
   double load_filter_time = 0.0091133;
   // N m/rad: spring about the reference posture added to the muscle torque (Th. 3.3.6.3,
   // README): q_goal = q + (τ + k_ref (q_ref - q)) / K in `measured` mode.
