@@ -217,9 +217,12 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
   e.genome.genes.push_back({"eta_hl", -2, 8, false});
   e.genome.genes.push_back({"lambda_fl", 0.5, 6, false});
   e.genome.genes.push_back({"eta_fl", -2, 8, false});
-  std::array<double, 23> base_r{};
-  if (gait.initial) std::copy(gait.initial->begin(), gait.initial->end(), base_r.begin());
+  if (options.swing_only && !gait.initial) {
+    throw std::invalid_argument("sweep: swing_only needs a base coupling in Table 3.2's form (rhythm.r)");
+  }
+  std::array<double, 23> base_r{};  // the base file's r_1..r_23 (kept outside the genome)
   if (gait.initial) {
+    std::copy(gait.initial->begin(), gait.initial->end(), base_r.begin());
     Genome g(gait.initial->begin() + static_cast<std::ptrdiff_t>(first_r), gait.initial->end());
     for (double v : {base_params.rhythm.lambda_hl, base_params.rhythm.eta_hl, base_params.rhythm.lambda_fl,
                      base_params.rhythm.eta_fl})
@@ -227,9 +230,6 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     e.initial = g;
   }
   e.base = base;
-  if (options.swing_only && !gait.initial) {
-    throw std::invalid_argument("sweep: swing_only needs a base coupling in Table 3.2's form (rhythm.r)");
-  }
   const std::size_t n_r = 23 - first_r;
   const auto full_r = [base_r, first_r, n_r](const Genome& g) {
     std::array<double, 23> r = base_r;
