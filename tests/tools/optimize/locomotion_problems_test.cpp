@@ -270,6 +270,38 @@ TEST(SweepProblem, SwingOnlyKeepsTheRhythmCouplingAndAGuardEpisodeCountsItsFall)
   EXPECT_NEAR(opt::sweep_fitness({sweep, guard}, o) - opt::sweep_fitness({sweep}, o), o.fall_penalty, 1e-12);
 }
 
+TEST(SweepProblem, RepeatsAverageTheOrderScoreAndQuietSwingAfferentsBelowASpeedAreScored) {
+  using L = felis::gait::GaitLabel;
+  opt::SweepProblemOptions o;
+  o.repeats = 2;
+  EpisodeResult four, two, guard;
+  four.gait = segments({{L::kWalk, 5}, {L::kAmble, 5}, {L::kPace, 5}, {L::kTrot, 5}});
+  two.gait = segments({{L::kWalk, 5}, {L::kPace, 5}});
+  // (5 - 4 + 5 - 2) / 2 = 2; a third result is the guard episode.
+  EXPECT_NEAR(opt::sweep_fitness({four, two}, o), 2.0, 1e-12);
+  guard.fell = true;
+  o.guard_seconds = 30;
+  EXPECT_NEAR(opt::sweep_fitness({four, two, guard}, o), 2.0 + o.fall_penalty, 1e-12);
+
+  // Σ_j |G_STIM,j(S) w_SR,ij| peaks where G_STIM does: the hind sigmoid rises with S.
+  loco::RhythmParams r = loco::default_rhythm_params();
+  EXPECT_EQ(opt::swing_afferent_peak(r, 1.0), 0.0);  // w_SR = 0
+  r.w_sr[0][2] = 0.5;                                 // lh (hind) swing to RG lf
+  EXPECT_NEAR(opt::swing_afferent_peak(r, 1.0), 0.5 * loco::g_stim(r, false, 1.0), 1e-12);
+  EXPECT_LT(opt::swing_afferent_peak(r, 0.5), opt::swing_afferent_peak(r, 1.0));
+
+  o.swing_only = true;
+  o.quiet_below = 1.0;
+  o.seconds = 0.3;
+  o.guard_seconds = 0;
+  o.repeats = 1;
+  const opt::Problem p = opt::sweep_problem(opt::load_base_params(""), o);
+  opt::Genome loud = *p.initial;
+  loud[0] = 2.0;  // r_16
+  loud[9] = -2.0;  // eta_hl: the hind G_STIM already high at S 1
+  EXPECT_GT(p.make_evaluator()->evaluate(loud), p.make_evaluator()->evaluate(*p.initial) + 1.0);
+}
+
 TEST(InjuryProblem, WithTurningAddsTheHeadingHoldGains) {
   opt::InjuryProblemOptions o;
   o.with_turning = true;

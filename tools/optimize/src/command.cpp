@@ -82,6 +82,14 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
   app.add_option("--sweep-guard-seconds", c.sweep.guard_seconds,
                  "sweep: add a guard episode this long at --sweep-guard-speed on rough ground (0: none)")->capture_default_str();
   app.add_option("--sweep-guard-speed", c.sweep.guard_speed, "sweep: S_STIM of the guard episode")->capture_default_str();
+  app.add_option("--sweep-repeats", c.sweep.repeats,
+                 "sweep: ramp episodes, the first on --world, the others on rough ground of --sweep-repeat-amplitude (seeds 1..); mean order score")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--sweep-repeat-amplitude", c.sweep.repeat_amplitude, "sweep: max |height| (m) of the repeats' ground")
+      ->capture_default_str()->check(CLI::Range(0.0, 0.1));
+  app.add_option("--sweep-quiet-below", c.sweep.quiet_below,
+                 "sweep: keep the swing afferents G_STIM w_SR below 0.02 up to this S_STIM (0: no such term)")
+      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
   app.add_option("--stability-speed", c.stability_speed, "stability: S_STIM of the rough-ground episodes")->capture_default_str();
   app.add_option("--stability-seconds", c.stability_seconds, "stability: seconds of each rough-ground episode")->capture_default_str();
   app.add_option("--stability-seeds", c.stability_seeds, "stability: terrain seeds, one rough-ground episode each")->capture_default_str();

@@ -29,7 +29,9 @@ class EpisodeEvaluator final : public Evaluator {
     }
     std::vector<tools::EpisodeResult> results;
     for (const tools::EpisodeSpec& spec : p_->episodes(params)) results.push_back(runner_.run(spec));
-    return p_->fitness(results);
+    double f = p_->fitness(results);
+    if (p_->penalty) f += p_->penalty(params);
+    return f;
   }
 
  private:
@@ -189,17 +191,32 @@ std::size_t gait_order_score(const gait::GaitAnalysis& g, std::size_t min_stride
 }
 
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o) {
+  const std::size_t ramps = std::min(std::max<std::size_t>(o.repeats, 1), results.size());
   double f = 0;
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
-    if (i == 0) {
-      f += static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
-      f += fall_term(r, o.seconds, o.fall_penalty);
+    if (i < ramps) {
+      const double score = static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
+      f += (score + fall_term(r, o.seconds, o.fall_penalty)) / static_cast<double>(ramps);
     } else {
       f += fall_term(r, o.guard_seconds, o.fall_penalty);  // the guard episode
     }
   }
   return f;
+}
+
+double swing_afferent_peak(const loco::RhythmParams& rhythm, double s_max) {
+  constexpr int kSamples = 20;
+  double peak = 0;
+  for (int k = 0; k <= kSamples; ++k) {
+    const double s = s_max * k / kSamples;
+    for (std::size_t i = 0; i < loco::kLegs; ++i) {
+      double input = 0;
+      for (std::size_t j = 0; j < loco::kLegs; ++j) input += std::abs(loco::g_stim(rhythm, loco::is_fore(j), s) * rhythm.w_sr[i][j]);
+      peak = std::max(peak, input);
+    }
+  }
+  return peak;
 }
 
 Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options) {
@@ -256,6 +273,10 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     spec.stop_on_fall = true;
     spec.record_gait = true;
     std::vector<tools::EpisodeSpec> specs{spec};
+    for (std::size_t k = 1; k < options.repeats; ++k) {
+      specs.push_back(spec);
+      specs.back().world = {tools::WorldKind::kRough, options.repeat_amplitude, k};
+    }
     if (options.guard_seconds > 0) {
       const tools::WorldSpec rough{tools::WorldKind::kRough, options.world.amplitude, 1};
       specs.push_back(constant_episode(rough, options.guard_seconds, options.guard_speed, p));
@@ -263,6 +284,11 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     return specs;
   };
   e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return sweep_fitness(r, options); };
+  if (options.quiet_below > 0) {
+    e.penalty = [options](const loco::LocomotionParams& p) {
+      return options.quiet_penalty * std::max(0.0, swing_afferent_peak(p.rhythm, options.quiet_below) - options.quiet_level);
+    };
+  }
   e.assignments = [split, full_r](const Genome& g) {
     const loco::RhythmParams p = split(g);
     const auto r_all = full_r(g);

@@ -164,3 +164,54 @@ load_filter_time: 0.0091133
 reference_stiffness: 0.0
 goal_stiffness: 15.2926
 goal_damping: 0.00355483
+# Speed scheduling (README reading 16): at S_STIM <= s_slow the slow values below hold (those of
+# optimized/stability_ssga_seed13.yaml, slow walking on rough ground), at S_STIM >= s_base the
+# keys above, linearly between; s_base 0 turns the schedule off.
+speed_schedule:
+  s_slow: 0.5
+  s_base: 1.0
+  slow:
+    pattern:
+      spikes_per_unit: 19.663579608272467
+    reflex:
+      hind:
+        g_bfa_f: 1.8142239396291069
+        c_bfp_st: 0.8567003281981848
+        g_bfp_f_st: 0.38540771394168094
+        g_va_f: 1.0467983042876208
+        g_va_fplus: 1.7595668417445016
+        g_ip_y: 0.19260193612442103
+        g_va_y: 1.4947164801701804
+        c_va: 0.3439340251933561
+        g_bfp_y: 0.3095936058389093
+      fore:
+        g_sf_f: 1.6567478372108062
+        g_sf_fa: 3.7074087132695754
+        c_ee: 0.3508275177363215
+        g_ee_y: 0.4275269549370386
+        g_ef_y: 0.24621816733946897
+    muscles:
+      hind:
+        ip:
+          l_opt: 0.07531338834904913
+        bfa:
+          l_opt: 0.07531338834904913
+        bfp:
+          l_opt: 0.07531338834904913
+          r_knee: 0.018469333557362955
+        va:
+          l_opt: 0.07531338834904913
+      fore:
+        sf:
+          l_opt: 0.04958215877895168
+        se:
+          l_opt: 0.04958215877895168
+        ee:
+          l_opt: 0.04958215877895168
+        ef:
+          l_opt: 0.04958215877895168
+    max_swing_time: 0.44652471981044656
+    load_share: 0.48927597823305197
+    load_filter_time: 0.04867667860747865
+    goal_stiffness: 16.702078530579467
+    goal_damping: 0.29586177004543757

@@ -131,7 +131,32 @@ void visit(LocomotionParams& p, Visitor&& v) {
            "posture mode: q_goal = q_ref + tau / goal_stiffness; 0: the servo's stiffness");
   v.scalar("goal_damping", p.goal_damping, Range::at_least(0), "N m s/rad",
            "posture mode: viscous term, q_goal = q_ref + (tau - goal_damping qdot) / goal_stiffness");
+  SpeedSchedule& sch = p.speed_schedule;
+  v.scalar("speed_schedule.s_slow", sch.s_slow, Range::at_least(0), "",
+           "S_STIM at and below which the slow values hold");
+  v.scalar("speed_schedule.s_base", sch.s_base, Range::at_least(0), "",
+           "S_STIM at and above which the base values hold, linear between (0: no schedule)");
+  for (ScheduledValue& value : sch.values) {
+    v.scalar("speed_schedule.slow." + value.key, value.slow, Range::any(), "",
+             "value at S_STIM <= s_slow (the base: the key itself)");
+  }
 }
+
+// Finds the scalar of one key; the schedule's own keys are not fields of the controller.
+struct FieldFinder {
+  std::string_view key;
+  double* found = nullptr;
+  void scalar(const std::string& k, double& x, Range, const char*, const char*) {
+    if (k == key && !k.starts_with("speed_schedule.")) found = &x;
+  }
+  void integer(const std::string&, int&, Range, const char*) {}
+  void flag(const std::string&, bool&, const char*) {}
+  void text(const std::string&, std::string&, const char*) {}
+  void list(const std::string&, std::span<double>, Range, const char*, const char*) {}
+  void matrix(const std::string&, Matrix4&, const char*) {}
+  void choice(const std::string&, NociceptorForm&) {}
+  void choice(const std::string&, ServoReference&) {}
+};
 
 struct SchemaBuilder {
   node::ParamSchema& schema;
@@ -207,6 +232,12 @@ int line_of(const node::Params& params, const std::string& key) {
 }
 
 }  // namespace
+
+double* scalar_field(LocomotionParams& params, std::string_view key) {
+  FieldFinder finder{key};
+  visit(params, finder);
+  return finder.found;
+}
 
 void declare_locomotion_params(node::ParamSchema& schema) {
   LocomotionParams defaults;

@@ -23,7 +23,88 @@ std::array<std::size_t, 3> reflex_partners(std::size_t i) {
   return {contralateral(i), ipsilateral(i), diagonal(i)};
 }
 
+double& field_at(LocomotionParams& p, std::ptrdiff_t offset) {
+  return *reinterpret_cast<double*>(reinterpret_cast<char*>(&p) + offset);
+}
+
+void validate_schedule(const LocomotionParams& p) {
+  const SpeedSchedule& sch = p.speed_schedule;
+  if (!std::isfinite(sch.s_slow) || sch.s_slow < 0) {
+    throw std::invalid_argument("locomotion: speed_schedule.s_slow: " + std::to_string(sch.s_slow) +
+                                " (expected >= 0)");
+  }
+  if (!std::isfinite(sch.s_base) || (sch.s_base != 0 && sch.s_base <= sch.s_slow)) {
+    throw std::invalid_argument("locomotion: speed_schedule.s_base: " + std::to_string(sch.s_base) +
+                                " (expected > s_slow " + std::to_string(sch.s_slow) + ", or 0: off)");
+  }
+  LocomotionParams probe = p;
+  for (std::size_t k = 0; k < sch.values.size(); ++k) {
+    const ScheduledValue& v = sch.values[k];
+    if (scalar_field(probe, v.key) == nullptr) {
+      throw std::invalid_argument("locomotion: speed_schedule: " + v.key + " names no scalar parameter");
+    }
+    if (!std::isfinite(v.slow)) {
+      throw std::invalid_argument("locomotion: speed_schedule.slow." + v.key + ": not finite");
+    }
+    for (std::size_t j = 0; j < k; ++j) {
+      if (sch.values[j].key == v.key) {
+        throw std::invalid_argument("locomotion: speed_schedule: " + v.key + " listed twice");
+      }
+    }
+  }
+  if (sch.values.empty()) return;
+  try {
+    validate(slow_end(p));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("speed_schedule, slow end: ") + e.what());
+  }
+}
+
 }  // namespace
+
+std::vector<ScheduledValue> default_slow_values() {
+  return {
+      {"pattern.spikes_per_unit", 19.663579608272467},
+      {"reflex.hind.g_bfa_f", 1.8142239396291069},
+      {"reflex.hind.c_bfp_st", 0.8567003281981848},
+      {"reflex.hind.g_bfp_f_st", 0.38540771394168094},
+      {"reflex.hind.g_va_f", 1.0467983042876208},
+      {"reflex.hind.g_va_fplus", 1.7595668417445016},
+      {"reflex.hind.g_ip_y", 0.19260193612442103},
+      {"reflex.hind.g_va_y", 1.4947164801701804},
+      {"reflex.hind.c_va", 0.3439340251933561},
+      {"reflex.hind.g_bfp_y", 0.3095936058389093},
+      {"reflex.fore.g_sf_f", 1.6567478372108062},
+      {"reflex.fore.g_sf_fa", 3.7074087132695754},
+      {"reflex.fore.c_ee", 0.3508275177363215},
+      {"reflex.fore.g_ee_y", 0.4275269549370386},
+      {"reflex.fore.g_ef_y", 0.24621816733946897},
+      {"muscles.hind.ip.l_opt", 0.07531338834904913},
+      {"muscles.hind.bfa.l_opt", 0.07531338834904913},
+      {"muscles.hind.bfp.l_opt", 0.07531338834904913},
+      {"muscles.hind.va.l_opt", 0.07531338834904913},
+      {"muscles.hind.bfp.r_knee", 0.018469333557362955},
+      {"muscles.fore.sf.l_opt", 0.04958215877895168},
+      {"muscles.fore.se.l_opt", 0.04958215877895168},
+      {"muscles.fore.ee.l_opt", 0.04958215877895168},
+      {"muscles.fore.ef.l_opt", 0.04958215877895168},
+      {"max_swing_time", 0.44652471981044656},
+      {"load_share", 0.48927597823305197},
+      {"load_filter_time", 0.04867667860747865},
+      {"goal_stiffness", 16.702078530579467},
+      {"goal_damping", 0.29586177004543757},
+  };
+}
+
+LocomotionParams slow_end(const LocomotionParams& params) {
+  LocomotionParams p = params;
+  p.speed_schedule.s_base = 0;
+  p.speed_schedule.values.clear();
+  for (const ScheduledValue& v : params.speed_schedule.values) {
+    if (double* x = scalar_field(p, v.key)) *x = v.slow;
+  }
+  return p;
+}
 
 void validate(const LocomotionParams& p) {
   validate(p.rhythm);
@@ -75,6 +156,7 @@ void validate(const LocomotionParams& p) {
     throw std::invalid_argument("locomotion: body_weight: " + std::to_string(p.body_weight) +
                                 " (expected >= 0; 0 = from the description)");
   }
+  validate_schedule(p);
 }
 
 LocomotionModel make_locomotion_model(const robot::RobotDescription& robot,
@@ -111,6 +193,14 @@ LocomotionModel make_locomotion_model(const robot::RobotDescription& robot,
   for (const auto& link : robot.links()) mass += link.inertial.mass;
   m.body_weight = params.body_weight > 0 ? params.body_weight : mass * 9.81;
   m.load_unit = params.load_share * m.body_weight;
+  if (params.speed_schedule.s_base > 0) {
+    LocomotionParams base = params;
+    for (const ScheduledValue& v : params.speed_schedule.values) {
+      double* x = scalar_field(base, v.key);
+      if (*x == v.slow) continue;
+      m.scheduled.push_back({reinterpret_cast<char*>(x) - reinterpret_cast<char*>(&base), v.slow, *x});
+    }
+  }
   return m;
 }
 
@@ -155,6 +245,7 @@ InputCheck check_inputs(const LocomotionModel& m, const LocomotionInputs& in) {
 
 LocomotionState make_locomotion_state(const LocomotionModel& m) {
   LocomotionState s;
+  s.params = m.params;
   s.outputs.joint_target.assign(m.joint_count, 0.0);
   s.outputs.joint_torque.assign(m.joint_count, 0.0);
   reset_locomotion(m, s, m.q_ref);
@@ -204,15 +295,21 @@ void reset_locomotion(const LocomotionModel& m, LocomotionState& s,
 const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionState& s,
                                          const LocomotionInputs& in) {
   assert(check_inputs(m, in).ok());
-  const LocomotionParams& p = m.params;
+  if (!m.scheduled.empty()) {
+    const SpeedSchedule& sch = m.params.speed_schedule;
+    s.base_weight = std::clamp((in.speed_stimulus - sch.s_slow) / (sch.s_base - sch.s_slow), 0.0, 1.0);
+    for (const auto& f : m.scheduled) field_at(s.params, f.offset) = f.slow + s.base_weight * (f.base - f.slow);
+  }
+  const LocomotionParams& p = s.params;
   const double dt = p.rhythm.dt;
+  const double load_unit = p.load_share * m.body_weight;
 
   // Afferents of this tick: F_j over the leg's load unit, S_j from the swing state of last tick.
   RhythmInputs rg_in;
   rg_in.speed_stimulus = in.speed_stimulus;
   rg_in.nociceptor = in.nociceptor;
   for (std::size_t i = 0; i < kLegs; ++i) {
-    const double load = std::max(in.foot_force[i], 0.0) / m.load_unit;
+    const double load = std::max(in.foot_force[i], 0.0) / load_unit;
     s.legs[i].force += (load - s.legs[i].force) * dt / (p.load_filter_time + dt);
     rg_in.force[i] = s.legs[i].force;
     rg_in.swing[i] = s.legs[i].swing ? 1.0 : 0.0;

@@ -21,8 +21,13 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
+// GCC 12 flags free() in a replaced operator delete once it inlines a matching new (a false
+// positive: both replacements use malloc/free).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace felis::locomotion {
 namespace {
@@ -30,6 +35,13 @@ namespace {
 const robot::RobotDescription& robot_description() {
   static const robot::RobotDescription robot = robot::load_default_robot_description();
   return robot;
+}
+
+// The base laws without the speed schedule (these tests stand at S_STIM 0, its slow end).
+LocomotionParams unscheduled() {
+  LocomotionParams p;
+  p.speed_schedule.s_base = 0;
+  return p;
 }
 
 TEST(LocomotionController, ResolvesLegJointsByName) {
@@ -148,7 +160,7 @@ TEST(LocomotionController, PostureGoalIsMuscleTorqueOverGoalStiffness) {
 }
 
 TEST(LocomotionController, GroundForceIsNormalizedByTheLegsShareOfWeight) {
-  LocomotionParams p;
+  LocomotionParams p = unscheduled();
   p.load_share = 0.25;
   p.load_filter_time = 0;
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
@@ -164,7 +176,7 @@ TEST(LocomotionController, GroundForceIsNormalizedByTheLegsShareOfWeight) {
 }
 
 TEST(LocomotionController, LoadAfferentIsLowPassFiltered) {
-  LocomotionParams p;
+  LocomotionParams p = unscheduled();
   p.load_share = 0.25;
   p.load_filter_time = 0.02;
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
@@ -182,7 +194,7 @@ TEST(LocomotionController, LoadAfferentIsLowPassFiltered) {
 }
 
 TEST(LocomotionController, GoalDampingOpposesJointVelocityInPostureMode) {
-  LocomotionParams p;
+  LocomotionParams p = unscheduled();
   p.goal_damping = 0.5;
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
   LocomotionState s0 = make_locomotion_state(m), s1 = s0;
@@ -192,6 +204,72 @@ TEST(LocomotionController, GoalDampingOpposesJointVelocityInPostureMode) {
   in.joint_velocity[knee] = 2.0;  // rad/s
   const double moving = step_locomotion(m, s1, in).joint_target[knee];
   EXPECT_NEAR(moving - still, -0.5 * 2.0 / p.goal_stiffness, 1e-9);  // -(D q̇) / K_goal
+}
+
+TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
+  LocomotionParams p;
+  p.speed_schedule = {0.5, 1.0, {{"goal_damping", 0.3}, {"reflex.hind.g_va_f", 1.0}, {"load_share", 0.5}}};
+  p.goal_damping = 0.1;
+  p.reflex.hind.g_va_f = 4.0;
+  p.load_share = 0.25;
+  p.load_filter_time = 0;
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  ASSERT_EQ(m.scheduled.size(), 3u);
+  LocomotionState s = make_locomotion_state(m);
+  const auto at = [&](double speed) {
+    step_locomotion(m, s, standing_inputs(m, speed));
+    return s.params;
+  };
+  const LocomotionParams slow = at(0.2);
+  EXPECT_DOUBLE_EQ(s.base_weight, 0.0);
+  EXPECT_DOUBLE_EQ(slow.goal_damping, 0.3);
+  EXPECT_DOUBLE_EQ(slow.reflex.hind.g_va_f, 1.0);
+  EXPECT_NEAR(s.legs[kLh].force, 0.5, 1e-12);  // F_j over the slow load share 0.5
+  const LocomotionParams mid = at(0.75);
+  EXPECT_DOUBLE_EQ(s.base_weight, 0.5);
+  EXPECT_DOUBLE_EQ(mid.goal_damping, 0.2);
+  EXPECT_DOUBLE_EQ(mid.reflex.hind.g_va_f, 2.5);
+  const LocomotionParams base = at(1.5);
+  EXPECT_DOUBLE_EQ(s.base_weight, 1.0);
+  EXPECT_DOUBLE_EQ(base.goal_damping, 0.1);
+  EXPECT_DOUBLE_EQ(base.reflex.hind.g_va_f, 4.0);
+  EXPECT_NEAR(s.legs[kLh].force, 1.0, 1e-12);
+  EXPECT_EQ(base.goal_stiffness, p.goal_stiffness);  // unscheduled keys stay
+}
+
+TEST(LocomotionController, SpeedScheduleOffKeepsTheBaseAtEverySpeed) {
+  LocomotionParams p;
+  p.speed_schedule.s_base = 0;
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  EXPECT_TRUE(m.scheduled.empty());
+  LocomotionState s = make_locomotion_state(m);
+  step_locomotion(m, s, standing_inputs(m, 0.1));
+  EXPECT_EQ(s.params.goal_damping, p.goal_damping);
+  LocomotionParams applied = s.params;
+  EXPECT_EQ(*scalar_field(applied, "muscles.hind.bfp.r_knee"), *scalar_field(p, "muscles.hind.bfp.r_knee"));
+}
+
+TEST(LocomotionController, SpeedScheduleRejectsBadEntriesByName) {
+  const auto message = [](const LocomotionParams& p) {
+    try {
+      validate(p);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  LocomotionParams p;
+  p.speed_schedule.values.push_back({"reflex.hind.no_such_gain", 1.0});
+  EXPECT_NE(message(p).find("reflex.hind.no_such_gain names no scalar"), std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.values.push_back({"goal_damping", 0.1});
+  EXPECT_NE(message(p).find("goal_damping listed twice"), std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.s_base = 0.4;
+  EXPECT_NE(message(p).find("speed_schedule.s_base"), std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.values = {{"goal_stiffness", -2.0}};
+  EXPECT_NE(message(p).find("slow end: locomotion: goal_stiffness"), std::string::npos) << message(p);
 }
 
 TEST(LocomotionController, StepDoesNotAllocate) {
@@ -302,6 +380,29 @@ TEST(LocomotionConfig, ShippedFileEqualsTheDefaults) {
             node::to_yaml(node::defaults(locomotion_param_schema())));
   EXPECT_EQ(file.rhythm.w_rg, def.rhythm.w_rg);
   EXPECT_DOUBLE_EQ(file.reflex.fore.g_se_f, def.reflex.fore.g_se_f);
+}
+
+TEST(LocomotionConfig, SpeedScheduleReadsSlowValuesAndRejectsUnscheduledKeys) {
+  const LocomotionParams p = locomotion_params_from_string(
+      "speed_schedule:\n  s_slow: 0.25\n  slow:\n    goal_damping: 0.125\n", "s.yaml");
+  EXPECT_EQ(p.speed_schedule.s_slow, 0.25);
+  bool found = false;
+  for (const auto& v : p.speed_schedule.values) {
+    if (v.key == "goal_damping") {
+      found = true;
+      EXPECT_EQ(v.slow, 0.125);
+    }
+  }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(slow_end(p).goal_damping, 0.125);
+  EXPECT_THROW(locomotion_params_from_string("speed_schedule:\n  slow:\n    rhythm:\n      tau: 2.0\n", "s.yaml"),
+               node::ConfigError);
+  try {
+    locomotion_params_from_string("speed_schedule:\n  s_slow: 1.5\n", "s.yaml");
+    ADD_FAILURE() << "accepted s_slow above s_base";
+  } catch (const node::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("speed_schedule.s_base"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LocomotionConfig, RVectorFillsTable32) {

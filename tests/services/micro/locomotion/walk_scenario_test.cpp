@@ -66,15 +66,27 @@ TEST(WalkScenario, WalksFifteenSecondsOnTwoCentimetreRoughTerrainWithoutFalling)
 
 class SlowWalk : public ::testing::TestWithParam<std::uint64_t> {};
 
-TEST_P(SlowWalk, WalksThirtySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain) {
-  const EpisodeResult e =
-      felis::tools::run_episode(walk_spec(felis::tools::WorldKind::kRough, 30.0, 0.5, GetParam()));
+// S_STIM 0.5 is the slow end of the defaults' speed schedule (README reading 16); terrain seeds
+// 2 and 6 were not among those it was tuned on. The note gives the 240 s / 10-seed runs.
+TEST_P(SlowWalk, WalksSixtySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 60.0, 0.5, GetParam());
+  spec.world.length = 30.0;
+  const EpisodeResult e = felis::tools::run_episode(spec);
   EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
-  EXPECT_GT(e.sagittal, 1.0);
-  EXPECT_GE(e.gait.strides.size(), 15u);
+  EXPECT_GT(e.sagittal, 4.0);
+  EXPECT_GE(e.gait.strides.size(), 30u);
 }
 
-INSTANTIATE_TEST_SUITE_P(TerrainSeeds, SlowWalk, ::testing::Values(1u, 5u));
+INSTANTIATE_TEST_SUITE_P(TerrainSeeds, SlowWalk, ::testing::Values(2u, 6u));
+
+// Through the schedule's blend (S_STIM 0.5 -> 1) and out of it, on rough ground.
+TEST(SpeedSchedule, WalksThroughTheBlendFromSlowToBaseWithoutFalling) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 20.0, 0.3, 3);
+  spec.stimulus = {0.3, 1.0 / 20.0};  // 0.3 -> 1.3
+  const EpisodeResult e = felis::tools::run_episode(spec);
+  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
+  EXPECT_GT(e.sagittal, 2.0);
+}
 
 class LegInjury : public ::testing::TestWithParam<std::size_t> {};
 
@@ -110,17 +122,4 @@ TEST(GaitSweep, ShippedSweepParametersShowFourGaitsInTheThesisOrder) {
   const EpisodeResult e = felis::tools::run_episode(spec);
   EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
   EXPECT_GE(felis::optimize::gait_order_score(e.gait, 2), 4u) << felis::gait::to_json(e.gait);
-}
-
-// The shipped slow-walk parameters (config/optimized/stability_ssga_seed13.yaml, not the
-// defaults: README) at S_STIM 0.5 on ±2 cm rough ground; the note gives the 240 s / 10-seed runs.
-TEST(SlowWalkParameters, WalksSixtySecondsAtHalfSpeedStimulusOnRoughTerrainSeedsTheyWereNotTunedOn) {
-  for (std::uint64_t seed : {2u, 6u}) {
-    EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 60.0, 0.5, seed);
-    spec.world.length = 30.0;
-    spec.params = felis::locomotion::load_locomotion_params(FELIS_SLOW_WALK_PARAMS);
-    const EpisodeResult e = felis::tools::run_episode(spec);
-    EXPECT_FALSE(e.fell) << "seed " << seed << " fell at " << e.fell_at << " s";
-    EXPECT_GT(e.sagittal, 4.0) << "seed " << seed;
-  }
 }

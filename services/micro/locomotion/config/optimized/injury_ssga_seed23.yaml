@@ -173,3 +173,6 @@ load_filter_time: 0.0091133
 reference_stiffness: 0.0
 goal_stiffness: 15.2926
 goal_damping: 0.00355483
+# Added later: this file predates the speed schedule (README reading 16); off, it means what it did.
+speed_schedule:
+  s_base: 0.0

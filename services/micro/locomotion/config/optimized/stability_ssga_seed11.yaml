@@ -173,3 +173,6 @@ load_filter_time: 0.009113300001197172
 reference_stiffness: 0.0
 goal_stiffness: 14.80065344702746
 goal_damping: 0.030022649284230075
+# Added later: this file predates the speed schedule (README reading 16); off, it means what it did.
+speed_schedule:
+  s_base: 0.0

@@ -173,3 +173,6 @@ load_filter_time: 0.04867667860747865
 reference_stiffness: 0.0
 goal_stiffness: 16.702078530579467
 goal_damping: 0.29586177004543757
+# Added later: this file predates the speed schedule (README reading 16); off, it means what it did.
+speed_schedule:
+  s_base: 0.0

@@ -31,6 +31,8 @@ struct EpisodeProblem {
   std::function<locomotion::LocomotionParams(const Genome&)> params;
   std::function<std::vector<tools::EpisodeSpec>(const locomotion::LocomotionParams&)> episodes;
   std::function<double(const std::vector<tools::EpisodeResult>&)> fitness;
+  // Optional: a term of the parameters alone, added to the fitness (a soft constraint).
+  std::function<double(const locomotion::LocomotionParams&)> penalty;
   // "key=value" assignments (node::with_overrides) that put a genome into the base file.
   std::function<std::vector<std::string>(const Genome&)> assignments;
   node::Params base;  // the base parameter file (node::Params of locomotion_param_schema())
@@ -90,7 +92,21 @@ struct SweepProblemOptions {
   // (terrain seed 1), whose fall adds fall_penalty, so the sweep does not cost slow walking.
   double guard_seconds = 0;
   double guard_speed = 0.5;
+  // Ramp episodes: the first on `world`, the others on rough ground of repeat_amplitude (terrain
+  // seeds 1, 2, ...); the order score is their mean, so the sequence must survive small
+  // disturbances (the sensor models of `felis sim run` are one).
+  std::size_t repeats = 1;
+  double repeat_amplitude = 0.005;
+  // > 0: the swing afferents stay quiet up to this S_STIM, where the tuned walk, slow walking and
+  // the injury compensation live: each unit of swing_afferent_peak above quiet_level adds
+  // quiet_penalty.
+  double quiet_below = 0;
+  double quiet_level = 0.02;
+  double quiet_penalty = 10.0;
 };
+// The largest swing-afferent input of Eq. 3.17 any RG neuron receives at S_STIM in [0, s_max]
+// with every leg in swing: max_i Σ_j |G_STIM,j(S) w_SR,ij|.
+double swing_afferent_peak(const locomotion::RhythmParams& rhythm, double s_max);
 // The gait sequence of Th. Fig. 3.15 over one S_STIM ramp: walk, amble, pace, symmetrical walk,
 // trot. The longest subsequence of that order among the segment labels (gait tool, segments of
 // at least min_strides strides), 0..5.

@@ -18,8 +18,11 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "felis/locomotion/leg.h"
@@ -38,6 +41,24 @@ enum class ServoReference : std::uint8_t {
   kPosture,   // q_goal = q_ref + τ / K_goal: the servo holds the posture displaced by the
               // muscle torque over a virtual stiffness K_goal (goal_stiffness; 0: K)
 };
+
+// One scalar parameter (by its config key) with the value it takes at slow speed.
+struct ScheduledValue {
+  std::string key;
+  double slow = 0;
+};
+
+// Speed scheduling of the musculoskeletal layer on the descending drive S_STIM (README reading
+// 16): at S_STIM <= s_slow each listed parameter takes its `slow` value, at S_STIM >= s_base its
+// base value (the LocomotionParams field), linearly in S_STIM between. s_base 0: off.
+struct SpeedSchedule {
+  double s_slow = 0.5;
+  double s_base = 1.0;
+  std::vector<ScheduledValue> values;
+};
+// The defaults' slow end: optimized/stability_ssga_seed13.yaml (10 of 10 rough seeds at S_STIM
+// 0.5); its keys are the schedulable set, the scalars the stability optimizer tunes.
+std::vector<ScheduledValue> default_slow_values();
 
 struct LocomotionParams {
   RhythmParams rhythm = default_rhythm_params();
@@ -75,7 +96,14 @@ struct LocomotionParams {
   double turn_kp = 0.3;   // per rad/s
   double turn_ki = 0.6;   // per rad
   double turn_integral_limit = 1.0;  // |turn_ki ∫e| at most this (anti wind-up)
+  SpeedSchedule speed_schedule{0.5, 1.0, default_slow_values()};
 };
+
+// The scalar field of `params` named by a config key (rhythm.tau, reflex.hind.g_va_f,
+// muscles.hind.bfp.r_knee, goal_damping, ...); nullptr if the key names no scalar.
+double* scalar_field(LocomotionParams& params, std::string_view key);
+// The parameters at S_STIM = s_slow: the base with every scheduled value put in.
+LocomotionParams slow_end(const LocomotionParams& params);
 
 // Throws std::invalid_argument naming the offending field.
 void validate(const LocomotionParams& params);
@@ -94,6 +122,13 @@ struct LocomotionModel {
   std::vector<bool> muscle_driven;      // per joint: hip_y and knee of every leg
   double body_weight = 0;               // N
   double load_unit = 0;                 // N, load_share x body_weight: F_j = force / load_unit
+  // The speed schedule resolved to fields: byte offset of the scalar in LocomotionParams, its
+  // value at s_slow and at s_base. Only parameters whose two ends differ.
+  struct ScheduledField {
+    std::ptrdiff_t offset = 0;
+    double slow = 0, base = 0;
+  };
+  std::vector<ScheduledField> scheduled;
 };
 
 // Resolves joints by name (<leg>_hip_y, ...; legs lf, rf, lh, rh) and the servo stiffness
@@ -154,6 +189,10 @@ struct LocomotionState {
   std::uint64_t ticks = 0;
   double turn_integral = 0;  // rad, ∫(turning_rate - yaw_rate) dt
   double direction = 0;      // the direction applied this tick (command plus turning feedback)
+  // The parameters of this tick: the model's with the speed schedule applied; `base_weight`
+  // 0 at s_slow and below, 1 at s_base and above.
+  LocomotionParams params;
+  double base_weight = 1;
   LocomotionOutputs outputs;
 };
 
