@@ -14,60 +14,10 @@
 #include "felis/sim/messages.h"
 #include "felis/sim/runner.h"
 #include "felis/sim/scripted_motion.h"
+#include "felis/tools/scenario_walk.h"
 
 namespace felis::cli {
 namespace {
-
-// The locomotion core between the runner's device readings and the plant's servo goals.
-class LocomotionMotion {
- public:
-  LocomotionMotion(const robot::RobotDescription& robot, const locomotion::LocomotionParams& params)
-      : model_(locomotion::make_locomotion_model(robot, params)),
-        state_(locomotion::make_locomotion_state(model_)),
-        in_(locomotion::make_locomotion_inputs(model_)) {
-    for (std::size_t i = 0; i < locomotion::kLegs; ++i) {
-      for (std::size_t k = 0; k < robot.legs().size(); ++k)
-        if (robot.legs()[k].name == locomotion::kLegNames[i]) leg_[i] = k;
-    }
-  }
-
-  void injure(const std::string& leg) {
-    for (std::size_t i = 0; i < locomotion::kLegs; ++i)
-      if (leg == locomotion::kLegNames[i]) in_.nociceptor[i] = 1.0;
-  }
-
-  void command(const sim::PeriodMeasurements& m, double speed_stimulus, double direction,
-               std::vector<sim::JointCommand>& commands) {
-    in_.speed_stimulus = speed_stimulus;
-    in_.direction = direction;
-    in_.turning_rate = 0;  // heading held; `direction` steers open-loop
-    for (std::size_t j = 0; j < model_.joint_count; ++j) {
-      in_.joint_position[j] = m.joints[j].position;
-      in_.joint_velocity[j] = m.joints[j].velocity;
-    }
-    for (std::size_t i = 0; i < locomotion::kLegs; ++i) {
-      in_.foot_force[i] = m.feet[leg_[i]].normal_force;
-      in_.foot_contact[i] = m.feet[leg_[i]].touch;
-    }
-    if (!m.imu.empty()) {
-      const Eigen::Matrix3d r = m.imu.back().sample.orientation.toRotationMatrix();
-      in_.roll = std::atan2(r(2, 1), r(2, 2));
-      in_.pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-      in_.yaw_rate = (r * m.imu.back().sample.angular_velocity).z();  // about the vertical
-    }
-    const auto& out = locomotion::step_locomotion(model_, state_, in_);
-    for (std::size_t j = 0; j < model_.joint_count; ++j) {
-      commands[j].mode = sim::ServoMode::kPosition;
-      commands[j].position = out.joint_target[j];
-    }
-  }
-
- private:
-  locomotion::LocomotionModel model_;
-  locomotion::LocomotionState state_;
-  locomotion::LocomotionInputs in_;
-  std::array<std::size_t, locomotion::kLegs> leg_{};
-};
 
 void add_field(v1::Annotation& a, const char* key, double value) {
   auto* kv = a.add_fields();
@@ -121,7 +71,7 @@ int sim_run(const SimRunOptions& o) {
   const sim::TrotParams trot;
   auto frame = o.tof ? std::make_unique<ipc::PointCloudFrame>() : nullptr;
   std::vector<v1::SystemEvent> events;
-  std::optional<LocomotionMotion> locomotion;
+  std::optional<tools::ScenarioDriver> locomotion;
   sim::WalkingProvision provision = scenario.walking_provision.value_or(sim::WalkingProvision{});
   if (o.speed_stimulus) provision = sim::WalkingProvision{*o.speed_stimulus, 0.0, *o.speed_stimulus, provision.direction};
   if (o.motion == "locomotion") {
@@ -152,15 +102,7 @@ int sim_run(const SimRunOptions& o) {
       }
       if (!o.json) std::cerr << "  " << std::fixed << e.t << " s  " << e.text << "\n";
     }
-    const sim::PlantState& truth = run.truth();
-    gait::GaitSample g;
-    g.t = truth.time;
-    for (std::size_t i = 0; i < gait::kLegs && i < truth.feet.size(); ++i) g.force[i] = truth.feet[i].normal_force;
-    g.x = truth.base.position.x();
-    g.y = truth.base.position.y();
-    const Eigen::Matrix3d r = truth.base.orientation.toRotationMatrix();
-    g.yaw = std::atan2(r(1, 0), r(0, 0));
-    gait_samples.push_back(g);
+    gait_samples.push_back(tools::gait_sample(run.truth()));
     if (m.tof_due) run.render_tof(*frame, true);
     if (o.progress && Clock::now() - last_progress > std::chrono::seconds(2)) {
       last_progress = Clock::now();

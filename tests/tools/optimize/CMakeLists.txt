@@ -8,4 +8,5 @@ target_compile_definitions(optimize_mpi_test PRIVATE FELIS_MPIRUN="${FELIS_MPIRU
   FELIS_OPTIMIZE_MPI="$<TARGET_FILE:felis_optimize_mpi>" FELIS_CLI="$<TARGET_FILE:felis>")
 add_dependencies(optimize_mpi_test felis_optimize_mpi felis)
 target_compile_definitions(optimize_locomotion_problems_test PRIVATE
-  FELIS_OPTIMIZED_DIR="${PROJECT_SOURCE_DIR}/services/micro/locomotion/config/optimized")
+  FELIS_OPTIMIZED_DIR="${PROJECT_SOURCE_DIR}/services/micro/locomotion/config/optimized"
+  FELIS_GAIT_SWEEP_SCENARIO="${PROJECT_SOURCE_DIR}/simulation/scenarios/gait_sweep.yaml")

@@ -8,6 +8,8 @@
 #include <iterator>
 #include <string>
 
+#include <unistd.h>
+
 #include "felis/locomotion/config.h"
 #include "felis/optimize/locomotion_problems.h"
 
@@ -300,6 +302,29 @@ TEST(SweepProblem, RepeatsAverageTheOrderScoreAndQuietSwingAfferentsBelowASpeedA
   loud[0] = 2.0;  // r_16
   loud[9] = -2.0;  // eta_hl: the hind G_STIM already high at S 1
   EXPECT_GT(p.make_evaluator()->evaluate(loud), p.make_evaluator()->evaluate(*p.initial) + 1.0);
+}
+
+TEST(SweepProblem, ScenarioRampsRunThroughTheSensorModelsOncePerSeed) {
+  // The gait_sweep scenario cut to 1 s, in a file of its own.
+  std::ifstream in(FELIS_GAIT_SWEEP_SCENARIO);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("\nduration: ");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find('\n', at + 1) - at, "\nduration: 1.0");
+  const auto file = std::filesystem::temp_directory_path() / ("sweep_scenario_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << text;
+  opt::SweepProblemOptions o;
+  o.swing_only = true;
+  o.scenario = file.string();
+  o.repeats = 2;
+  const opt::Problem p = opt::sweep_problem(opt::load_base_params(""), o);
+  const double f = p.make_evaluator()->evaluate(*p.initial);
+  EXPECT_TRUE(std::isfinite(f));
+  EXPECT_EQ(f, p.make_evaluator()->evaluate(*p.initial));
+  // One second: no stride, so no gait in order; no fall: 5 - 0 - 0.05 d on average.
+  EXPECT_GT(f, 4.5);
+  EXPECT_LT(f, 5.0);
+  std::filesystem::remove(file);
 }
 
 TEST(InjuryProblem, WithTurningAddsTheHeadingHoldGains) {

@@ -87,6 +87,9 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
       ->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--sweep-repeat-amplitude", c.sweep.repeat_amplitude, "sweep: max |height| (m) of the repeats' ground")
       ->capture_default_str()->check(CLI::Range(0.0, 0.1));
+  app.add_option("--sweep-scenario", c.sweep.scenario,
+                 "sweep: score this scenario file through the sensor models (felis sim run) instead of the episode ramp; --sweep-repeats seeds")
+      ->check(CLI::ExistingFile);
   app.add_option("--sweep-quiet-below", c.sweep.quiet_below,
                  "sweep: keep the swing afferents G_STIM w_SR below 0.02 up to this S_STIM (0: no such term)")
       ->capture_default_str()->check(CLI::Range(0.0, 10.0));

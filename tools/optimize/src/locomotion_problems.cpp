@@ -11,6 +11,9 @@
 #include "felis/locomotion/config.h"
 #include "felis/locomotion/leg.h"
 #include "felis/locomotion/rhythm_generator.h"
+#include "felis/robot/robot_description.h"
+#include "felis/sim/scenario.h"
+#include "felis/tools/scenario_walk.h"
 
 namespace felis::optimize {
 namespace loco = felis::locomotion;
@@ -28,6 +31,7 @@ class EpisodeEvaluator final : public Evaluator {
       return p_->invalid_fitness;
     }
     std::vector<tools::EpisodeResult> results;
+    if (p_->scenarios) results = p_->scenarios(params);
     for (const tools::EpisodeSpec& spec : p_->episodes(params)) results.push_back(runner_.run(spec));
     double f = p_->fitness(results);
     if (p_->penalty) f += p_->penalty(params);
@@ -264,7 +268,35 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     loco::validate(p.rhythm);
     return p;
   };
+  SweepProblemOptions scored = options;  // a scenario's ramp lasts its duration
+  if (!options.scenario.empty()) {
+    const auto scenario = std::make_shared<const sim::Scenario>(sim::load_scenario(options.scenario));
+    scored.seconds = scenario->duration;
+    const auto robot = std::make_shared<const robot::RobotDescription>(robot::load_default_robot_description());
+    e.scenarios = [options, scenario, robot](const loco::LocomotionParams& p) {
+      std::vector<tools::EpisodeResult> out;
+      for (std::size_t k = 0; k < std::max<std::size_t>(options.repeats, 1); ++k) {
+        sim::Scenario s = *scenario;
+        s.seed += k;
+        const tools::ScenarioWalkResult w = tools::run_scenario_walk(*robot, s, p);
+        tools::EpisodeResult& r = out.emplace_back();
+        r.gait = w.gait;
+        r.fell = w.fell;
+        r.fell_at = w.fell_at;
+        r.diverged = w.diverged;
+        r.time = w.time;
+        r.sagittal = w.sagittal;
+      }
+      return out;
+    };
+  }
   e.episodes = [options](const loco::LocomotionParams& p) {
+    std::vector<tools::EpisodeSpec> specs;
+    if (options.guard_seconds > 0) {
+      const tools::WorldSpec rough{tools::WorldKind::kRough, options.world.amplitude, 1};
+      specs.push_back(constant_episode(rough, options.guard_seconds, options.guard_speed, p));
+    }
+    if (!options.scenario.empty()) return specs;
     tools::EpisodeSpec spec;
     spec.world = options.world;
     spec.seconds = options.seconds;
@@ -272,18 +304,15 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     spec.params = p;
     spec.stop_on_fall = true;
     spec.record_gait = true;
-    std::vector<tools::EpisodeSpec> specs{spec};
+    std::vector<tools::EpisodeSpec> ramps{spec};
     for (std::size_t k = 1; k < options.repeats; ++k) {
-      specs.push_back(spec);
-      specs.back().world = {tools::WorldKind::kRough, options.repeat_amplitude, k};
+      ramps.push_back(spec);
+      ramps.back().world = {tools::WorldKind::kRough, options.repeat_amplitude, k};
     }
-    if (options.guard_seconds > 0) {
-      const tools::WorldSpec rough{tools::WorldKind::kRough, options.world.amplitude, 1};
-      specs.push_back(constant_episode(rough, options.guard_seconds, options.guard_speed, p));
-    }
+    specs.insert(specs.begin(), ramps.begin(), ramps.end());
     return specs;
   };
-  e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return sweep_fitness(r, options); };
+  e.fitness = [scored](const std::vector<tools::EpisodeResult>& r) { return sweep_fitness(r, scored); };
   if (options.quiet_below > 0) {
     e.penalty = [options](const loco::LocomotionParams& p) {
       return options.quiet_penalty * std::max(0.0, swing_afferent_peak(p.rhythm, options.quiet_below) - options.quiet_level);

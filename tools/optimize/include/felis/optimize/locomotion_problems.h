@@ -31,6 +31,9 @@ struct EpisodeProblem {
   std::function<locomotion::LocomotionParams(const Genome&)> params;
   std::function<std::vector<tools::EpisodeSpec>(const locomotion::LocomotionParams&)> episodes;
   std::function<double(const std::vector<tools::EpisodeResult>&)> fitness;
+  // Optional: runs of scenario files (tools/scenario_walk.h, through the sensor models); their
+  // results come first, before those of `episodes`.
+  std::function<std::vector<tools::EpisodeResult>(const locomotion::LocomotionParams&)> scenarios;
   // Optional: a term of the parameters alone, added to the fitness (a soft constraint).
   std::function<double(const locomotion::LocomotionParams&)> penalty;
   // "key=value" assignments (node::with_overrides) that put a genome into the base file.
@@ -97,6 +100,10 @@ struct SweepProblemOptions {
   // disturbances (the sensor models of `felis sim run` are one).
   std::size_t repeats = 1;
   double repeat_amplitude = 0.005;
+  // Non-empty: the ramps are this scenario file (e.g. simulation/scenarios/gait_sweep.yaml, its
+  // walking provision the ramp; from, to and seconds unused) run as `felis sim run --motion
+  // locomotion` runs it, through the sensor models, `repeats` times with seeds seed, seed + 1, ...
+  std::string scenario;
   // > 0: the swing afferents stay quiet up to this S_STIM, where the tuned walk, slow walking and
   // the injury compensation live: each unit of swing_afferent_peak above quiet_level adds
   // quiet_penalty.

@@ -1,0 +1,51 @@
+// tools/locomotion_episode: scenario files run with the locomotion core through the sensor models.
+#include <gtest/gtest.h>
+
+#include "felis/robot/robot_description.h"
+#include "felis/sim/scenario.h"
+#include "felis/tools/scenario_walk.h"
+
+namespace {
+
+const felis::robot::RobotDescription& robot() {
+  static const auto r = felis::robot::load_default_robot_description();
+  return r;
+}
+
+felis::sim::Scenario scenario(const char* name, double seconds) {
+  felis::sim::Scenario s = felis::sim::load_scenario(std::string(FELIS_SCENARIOS) + "/" + name);
+  s.duration = seconds;
+  return s;
+}
+
+}  // namespace
+
+TEST(ScenarioWalk, DefaultsWalkTheFlatScenarioThroughTheSensorModels) {
+  const auto r = felis::tools::run_scenario_walk(robot(), scenario("flat_walk.yaml", 8.0), {});
+  EXPECT_FALSE(r.fell) << "fell at " << r.fell_at;
+  EXPECT_NEAR(r.time, 8.0, 0.01);
+  EXPECT_GT(r.sagittal, 0.8);
+  EXPECT_GE(r.gait.strides.size(), 6u);
+}
+
+TEST(ScenarioWalk, SameScenarioAndSeedGiveTheSameGait) {
+  const auto s = scenario("gait_sweep.yaml", 4.0);
+  const auto a = felis::tools::run_scenario_walk(robot(), s, {});
+  const auto b = felis::tools::run_scenario_walk(robot(), s, {});
+  EXPECT_EQ(a.sagittal, b.sagittal);
+  ASSERT_EQ(a.gait.strides.size(), b.gait.strides.size());
+  EXPECT_EQ(a.gait.duty_factor, b.gait.duty_factor);
+}
+
+TEST(ScenarioWalk, InjuryEventSetsTheLegsNociceptor) {
+  felis::tools::ScenarioDriver driver(robot(), {});
+  felis::sim::Runner run(robot(), scenario("leg_weak.yaml", 0.1));
+  auto commands = run.commands();
+  driver.command(run.measurements(), 1.0, 0.0, commands);
+  EXPECT_EQ(driver.inputs().nociceptor[3], 0.0);
+  driver.injure("rh");
+  driver.command(run.measurements(), 1.0, 0.0, commands);
+  EXPECT_EQ(driver.inputs().nociceptor[3], 1.0);
+  EXPECT_EQ(driver.inputs().nociceptor[0], 0.0);
+  EXPECT_EQ(commands.size(), robot().joints().size());
+}
