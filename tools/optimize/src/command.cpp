@@ -102,6 +102,8 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
                  "stability: forward speed (m/s) the flat episode should keep; each m/s below adds 10")->capture_default_str();
   app.add_flag("--stability-injuries", c.stability_injuries,
                "stability: also four injured episodes (40 % at 5 s, 10 s after, S 1) scored by Eq. 3.22");
+  app.add_flag("--stability-slow-end", c.stability_slow_end,
+               "stability: the genes are the speed schedule's slow values (speed_schedule.slow.<key>), what S_STIM <= s_slow runs on");
   app.add_option("--stability-flat-seconds", c.stability_flat_seconds, "stability: seconds of the flat episode at S_STIM 1 (0: none)")->capture_default_str();
   app.add_option("--dim", c.dim, "sphere, rastrigin: dimension")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", c.quiet, "No progress lines");
@@ -158,7 +160,8 @@ Problem make_problem(const OptimizeCommand& c) {
   if (c.problem == "gait") return gait_problem(base, c.gait);
   if (c.problem == "injury") return injury_problem(base, c.injury);
   if (c.problem == "sweep") return sweep_problem(base, c.sweep);
-  if (c.problem == "stability") return stability_problem(base, c.stability);
+  if (c.problem == "stability")
+    return stability_problem(base, c.stability, c.stability_slow_end ? slow_end_genes(stability_genes()) : stability_genes());
   throw std::invalid_argument("unknown problem '" + c.problem + "' (gait, injury, sweep, stability, sphere, rastrigin)");
 }
 

@@ -385,6 +385,12 @@ std::vector<KeyGene> stability_genes() {
   };
 }
 
+std::vector<KeyGene> slow_end_genes(std::vector<KeyGene> genes) {
+  for (KeyGene& g : genes)
+    for (std::string& key : g.keys) key = "speed_schedule.slow." + key;
+  return genes;
+}
+
 Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
                           std::vector<KeyGene> genes) {
   if (options.episodes.empty()) throw std::invalid_argument("stability: no episodes");

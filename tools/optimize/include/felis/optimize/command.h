@@ -46,6 +46,7 @@ struct OptimizeCommand {
   double stability_field_length = 10.0;
   double stability_flat_min_speed = 0;
   bool stability_injuries = false;
+  bool stability_slow_end = false;   // genes on speed_schedule.slow.<key>
   std::string injury_mode = "weak";
   double episode_seconds = 0;        // > 0: overrides gait.episode_seconds and injury.seconds_after
   std::size_t dim = 8;               // sphere, rastrigin

@@ -163,6 +163,9 @@ struct KeyGene {
 // plus the model constants it does not give (muscle l_opt, virtual joint stiffness, PF spike
 // scale, swing time limits): stability_genes() lists them with their bounds.
 std::vector<KeyGene> stability_genes();
+// The same genes on the speed schedule's slow end (speed_schedule.slow.<key>, README reading 16
+// of services/micro/locomotion): what slow walking runs on.
+std::vector<KeyGene> slow_end_genes(std::vector<KeyGene> genes);
 Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
                           std::vector<KeyGene> genes = stability_genes());
 
