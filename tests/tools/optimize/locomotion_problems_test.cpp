@@ -305,7 +305,8 @@ TEST(SweepProblem, RepeatsAverageTheOrderScoreAndQuietSwingAfferentsBelowASpeedA
 
   // Σ_j |G_STIM,j(S) w_SR,ij| peaks where G_STIM does: the hind sigmoid rises with S.
   loco::RhythmParams r = loco::default_rhythm_params();
-  EXPECT_EQ(opt::swing_afferent_peak(r, 1.0), 0.0);  // w_SR = 0
+  r.w_sr = {};
+  EXPECT_EQ(opt::swing_afferent_peak(r, 1.0), 0.0);
   r.w_sr[0][2] = 0.5;                                 // lh (hind) swing to RG lf
   EXPECT_NEAR(opt::swing_afferent_peak(r, 1.0), 0.5 * loco::g_stim(r, false, 1.0), 1e-12);
   EXPECT_LT(opt::swing_afferent_peak(r, 0.5), opt::swing_afferent_peak(r, 1.0));
@@ -345,17 +346,74 @@ TEST(SweepProblem, ScenarioRampsRunThroughTheSensorModelsOncePerSeed) {
   std::filesystem::remove(file);
 }
 
-TEST(InjuryProblem, WithTurningAddsTheHeadingHoldGains) {
+TEST(SweepFitness, InjuryGuardScoresTheWalkAndInjuryCriteria) {
+  using L = felis::gait::GaitLabel;
+  opt::SweepProblemOptions o;
+  o.guard_injuries = true;
+  EpisodeResult ramp, healthy, injured;
+  ramp.gait = segments({{L::kWalk, 5}, {L::kAmble, 5}, {L::kPace, 5}, {L::kTrot, 5}});
+  healthy.sagittal = 9.0;
+  healthy.time = 30.0;  // 0.3 m/s
+  injured.sagittal = 6.0;
+  injured.time = 30.0;
+  injured.heading_drift = 0.1;
+  const std::vector<EpisodeResult> good{ramp, healthy, injured, injured, injured, injured};
+  EXPECT_NEAR(opt::sweep_fitness(good, o), 1.0, 1e-12);  // 5 - 4, every criterion met
+  std::vector<EpisodeResult> bad = good;
+  bad[1].sagittal = 6.0;                                  // 0.2 m/s: 0.05 below 0.25
+  bad[3].sagittal = 3.0;                                  // a share of 0.5: 0.1 below 0.6
+  bad[4].heading_drift = -0.5;                            // 0.3 rad beyond 0.2
+  EXPECT_NEAR(opt::sweep_fitness(bad, o), 1.0 + o.criterion_penalty * (0.05 + 0.1 + 0.3), 1e-9);
+  // With a guard episode, it comes before the healthy run.
+  o.guard_seconds = 30;
+  EpisodeResult guard;
+  guard.fell = true;
+  guard.fell_at = 0;
+  std::vector<EpisodeResult> guarded{ramp, guard};
+  guarded.insert(guarded.end(), good.begin() + 1, good.end());
+  EXPECT_NEAR(opt::sweep_fitness(guarded, o), 1.0 + o.fall_penalty, 1e-12);
+}
+
+TEST(InjuryFitness, CriteriaScoreDistanceShareAndHeadingAgainstTheHealthyRun) {
+  opt::InjuryProblemOptions o;
+  o.criteria = true;
+  EpisodeResult healthy, injured;
+  healthy.sagittal = 10.0;
+  injured.sagittal = 8.0;          // a share of 0.8
+  injured.heading_drift = -0.1;    // within 0.15 rad
+  const std::vector<EpisodeResult> good{healthy, injured, injured, injured, injured};
+  EXPECT_NEAR(opt::injury_fitness(good, o), 4 * 0.1 * 0.2, 1e-12);
+  std::vector<EpisodeResult> bad = good;
+  bad[2].sagittal = 5.0;           // 0.15 below 0.65
+  bad[4].heading_drift = 0.35;     // 0.2 rad beyond
+  EXPECT_NEAR(opt::injury_fitness(bad, o), 3 * 0.02 + 0.05 + o.criterion_penalty * (0.15 + 0.2), 1e-12);
+  EXPECT_NEAR(opt::injury_criteria_term(healthy, injured, 0.9, 0.05, 2.0), 2.0 * (0.1 + 0.05), 1e-12);
+  // The problem runs the healthy episode first.
+  o.injury_time = 0.1;
+  o.seconds_after = 0.2;
+  const opt::Problem p = opt::injury_problem(opt::load_base_params(""), o);
+  EXPECT_TRUE(std::isfinite(p.make_evaluator()->evaluate(*p.initial)));
+}
+
+TEST(InjuryProblem, WithTurningAndGStimAddTheInjuredHeadingHoldAndTheNociceptorShape) {
   opt::InjuryProblemOptions o;
   o.with_turning = true;
+  o.with_g_stim = true;
   const opt::Problem p = opt::injury_problem(opt::load_base_params(""), o);
-  ASSERT_EQ(p.genome.size(), 19u);
-  EXPECT_EQ(p.genome.genes[16].name, "turn_gain");
+  ASSERT_EQ(p.genome.size(), 23u);
+  EXPECT_EQ(p.genome.genes[16].name, "turn_gain_injured");
+  EXPECT_EQ(p.genome.genes[19].name, "nociceptor_lambda_hl");
+  const loco::LocomotionParams d;
+  EXPECT_EQ((*p.initial)[18], d.turn_ki_injured);
+  EXPECT_EQ((*p.initial)[22], d.rhythm.nociceptor_eta_fl);
   opt::Genome g = *p.initial;
   g[18] = 1.25;
+  g[20] = 4.5;
   const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
-  EXPECT_EQ(loaded.turn_ki, 1.25);
-  EXPECT_EQ(loaded.turn_kp, loco::LocomotionParams{}.turn_kp);
+  EXPECT_EQ(loaded.turn_ki_injured, 1.25);
+  EXPECT_EQ(loaded.turn_ki, d.turn_ki);  // the healthy heading hold stays
+  EXPECT_EQ(loaded.rhythm.nociceptor_eta_hl, 4.5);
+  EXPECT_EQ(loaded.rhythm.eta_hl, d.rhythm.eta_hl);  // and the swing afferent's G_STIM
 }
 
 // The optimizer's shipped outputs (services/micro/locomotion/config/optimized) load, validate

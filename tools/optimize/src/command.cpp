@@ -74,7 +74,12 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
       ->check(CLI::Range(0.01, 0.99));
   app.add_option("--injury-distance-scale", c.injury.distance_scale, "injury: k (1/m) in the sigmoid of Eq. 3.22")
       ->capture_default_str();
-  app.add_flag("--injury-turning", c.injury.with_turning, "injury: also turn_gain, turn_kp, turn_ki as genes (the heading hold)");
+  app.add_flag("--injury-turning", c.injury.with_turning,
+               "injury: also the injured robot's heading hold (turn_gain_injured, turn_kp_injured, turn_ki_injured) as genes");
+  app.add_flag("--injury-criteria", c.injury.criteria,
+               "injury: score the acceptance criteria (a healthy run; each injured leg: >= 65 % of its distance, heading within 0.15 rad) instead of Eq. 3.22");
+  app.add_flag("--injury-gstim", c.injury.with_g_stim,
+               "injury: also the nociceptor term's G_STIM shape (rhythm.nociceptor_lambda_hl, _eta_hl, _lambda_fl, _eta_fl) as genes");
   app.add_option("--sweep-from", c.sweep.from, "sweep: S_STIM at the start of the ramp")->capture_default_str();
   app.add_option("--sweep-to", c.sweep.to, "sweep: S_STIM at the end of the ramp")->capture_default_str();
   app.add_option("--sweep-seconds", c.sweep.seconds, "sweep: seconds of the ramp")->capture_default_str();
@@ -90,6 +95,8 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
   app.add_option("--sweep-scenario", c.sweep.scenario,
                  "sweep: score this scenario file through the sensor models (felis sim run) instead of the episode ramp; --sweep-repeats seeds")
       ->check(CLI::ExistingFile);
+  app.add_flag("--sweep-guard-injuries", c.sweep.guard_injuries,
+               "sweep: also a healthy 30 s walk at S_STIM 1 (>= 0.25 m/s) and each leg weakened to 40 % at 7 s (>= 60 % of its distance, heading within 0.2 rad)");
   app.add_option("--sweep-quiet-below", c.sweep.quiet_below,
                  "sweep: keep the swing afferents G_STIM w_SR below 0.02 up to this S_STIM (0: no such term)")
       ->capture_default_str()->check(CLI::Range(0.0, 10.0));

@@ -197,13 +197,20 @@ std::size_t gait_order_score(const gait::GaitAnalysis& g, std::size_t min_stride
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o) {
   const std::size_t ramps = std::min(std::max<std::size_t>(o.repeats, 1), results.size());
   double f = 0;
-  for (std::size_t i = 0; i < results.size(); ++i) {
+  std::size_t i = 0;
+  for (; i < ramps; ++i) {
     const auto& r = results[i];
-    if (i < ramps) {
-      const double score = static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
-      f += (score + fall_term(r, o.seconds, o.fall_penalty)) / static_cast<double>(ramps);
-    } else {
-      f += fall_term(r, o.guard_seconds, o.fall_penalty);  // the guard episode
+    const double score = static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
+    f += (score + fall_term(r, o.seconds, o.fall_penalty)) / static_cast<double>(ramps);
+  }
+  if (o.guard_seconds > 0 && i < results.size()) f += fall_term(results[i++], o.guard_seconds, o.fall_penalty);
+  if (o.guard_injuries && i < results.size()) {
+    const auto& healthy = results[i++];
+    f += fall_term(healthy, o.injury_seconds, o.fall_penalty);
+    if (healthy.time > 0) f += o.criterion_penalty * std::max(0.0, o.min_speed - healthy.sagittal / healthy.time);
+    for (; i < results.size(); ++i) {
+      f += fall_term(results[i], o.injury_seconds, o.fall_penalty);
+      f += injury_criteria_term(healthy, results[i], o.min_share, o.max_heading, o.criterion_penalty);
     }
   }
   return f;
@@ -295,6 +302,15 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     if (options.guard_seconds > 0) {
       const tools::WorldSpec rough{tools::WorldKind::kRough, options.world.amplitude, 1};
       specs.push_back(constant_episode(rough, options.guard_seconds, options.guard_speed, p));
+    }
+    if (options.guard_injuries) {
+      const tools::EpisodeSpec healthy = constant_episode({}, options.injury_seconds, 1.0, p);
+      specs.push_back(healthy);
+      for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
+        tools::EpisodeSpec spec = healthy;
+        spec.injury = tools::LegInjury{leg, 7.0, sim::InjuryMode::kWeak, 0.4};
+        specs.push_back(spec);
+      }
     }
     if (!options.scenario.empty()) return specs;
     tools::EpisodeSpec spec;
@@ -439,8 +455,26 @@ Problem stability_problem(const node::Params& base, const StabilityProblemOption
 
 // --- injury (Eq. 3.22) -----------------------------------------------------------------------
 
+double injury_criteria_term(const tools::EpisodeResult& healthy, const tools::EpisodeResult& injured,
+                            double min_share, double max_heading, double criterion_penalty) {
+  const double share = healthy.sagittal > 0 ? injured.sagittal / healthy.sagittal : 0.0;
+  return criterion_penalty *
+         (std::max(0.0, min_share - share) + std::max(0.0, std::abs(injured.heading_drift) - max_heading));
+}
+
 double injury_fitness(const std::vector<tools::EpisodeResult>& results, const InjuryProblemOptions& o) {
   double f = 0;
+  if (o.criteria && !results.empty()) {
+    const auto& healthy = results.front();
+    f += fall_term(healthy, o.injury_time + o.seconds_after, o.fall_penalty);
+    for (std::size_t i = 1; i < results.size(); ++i) {
+      const auto& r = results[i];
+      const double share = healthy.sagittal > 0 ? r.sagittal / healthy.sagittal : 0.0;
+      f += injury_criteria_term(healthy, r, o.min_share, o.max_heading, o.criterion_penalty) + 0.1 * (1.0 - share);
+      f += fall_term(r, o.injury_time + o.seconds_after, o.fall_penalty);
+    }
+    return f;
+  }
   for (const auto& r : results) {
     f += sigmoid_of(o.distance_scale * r.sagittal_since_injury) + std::abs(r.frontal_since_injury);
     f += fall_term(r, o.injury_time + o.seconds_after, o.fall_penalty);
@@ -460,22 +494,45 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
       initial.push_back(base_params.rhythm.w_ns[i][j]);
     }
   }
+  // Scalar genes after the 16 w_NS: their parameter-file keys and fields; all act only while a
+  // nociceptor is active.
+  struct ScalarGene {
+    const char* key;
+    double lower, upper;
+    double loco::LocomotionParams::*field = nullptr;
+    double loco::RhythmParams::*rhythm_field = nullptr;
+  };
+  std::vector<ScalarGene> scalars;
   if (options.with_turning) {
-    e.genome.genes.push_back({"turn_gain", 0, 0.5, false});
-    e.genome.genes.push_back({"turn_kp", 0, 1.5, false});
-    e.genome.genes.push_back({"turn_ki", 0, 3, false});
-    for (double v : {base_params.turn_gain, base_params.turn_kp, base_params.turn_ki}) initial.push_back(v);
+    scalars.push_back({"turn_gain_injured", 0, 0.5, &loco::LocomotionParams::turn_gain_injured});
+    scalars.push_back({"turn_kp_injured", 0, 1.5, &loco::LocomotionParams::turn_kp_injured});
+    scalars.push_back({"turn_ki_injured", 0, 3, &loco::LocomotionParams::turn_ki_injured});
+  }
+  if (options.with_g_stim) {
+    scalars.push_back({"rhythm.nociceptor_lambda_hl", 0.5, 6, nullptr, &loco::RhythmParams::nociceptor_lambda_hl});
+    scalars.push_back({"rhythm.nociceptor_eta_hl", -2, 8, nullptr, &loco::RhythmParams::nociceptor_eta_hl});
+    scalars.push_back({"rhythm.nociceptor_lambda_fl", 0.5, 6, nullptr, &loco::RhythmParams::nociceptor_lambda_fl});
+    scalars.push_back({"rhythm.nociceptor_eta_fl", -2, 8, nullptr, &loco::RhythmParams::nociceptor_eta_fl});
+  }
+  for (const ScalarGene& g : scalars) {
+    const std::string key = g.key;
+    e.genome.genes.push_back({key.starts_with("rhythm.") ? key.substr(7) : key, g.lower, g.upper, false});
+    initial.push_back(g.field ? base_params.*g.field : base_params.rhythm.*g.rhythm_field);
   }
   e.initial = initial;
   e.base = base;
-  e.params = [base_params](const Genome& g) {
+  e.params = [base_params, scalars](const Genome& g) {
     loco::LocomotionParams p = base_params;
     for (std::size_t k = 0; k < 16; ++k) p.rhythm.w_ns[k / 4][k % 4] = g[k];
-    if (g.size() > 16) p.turn_gain = g[16], p.turn_kp = g[17], p.turn_ki = g[18];
+    for (std::size_t k = 0; k < scalars.size(); ++k) {
+      if (scalars[k].field) p.*scalars[k].field = g[16 + k];
+      else p.rhythm.*scalars[k].rhythm_field = g[16 + k];
+    }
     return p;
   };
   e.episodes = [options](const loco::LocomotionParams& p) {
     std::vector<tools::EpisodeSpec> specs;
+    if (options.criteria) specs.push_back(constant_episode(options.world, options.injury_time + options.seconds_after, options.speed, p));
     for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
       tools::EpisodeSpec spec =
           constant_episode(options.world, options.injury_time + options.seconds_after, options.speed, p);
@@ -485,12 +542,10 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
     return specs;
   };
   e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return injury_fitness(r, options); };
-  e.assignments = [](const Genome& g) {
+  e.assignments = [scalars](const Genome& g) {
     std::vector<std::string> out{"rhythm.w_ns=" + list_value(Genome(g.begin(), g.begin() + 16))};
-    if (g.size() > 16) {
-      const char* keys[] = {"turn_gain", "turn_kp", "turn_ki"};
-      for (std::size_t k = 0; k < 3; ++k) out.push_back(std::string(keys[k]) + "=" + node::format_value(node::ParamValue(g[16 + k])));
-    }
+    for (std::size_t k = 0; k < scalars.size(); ++k)
+      out.push_back(std::string(scalars[k].key) + "=" + node::format_value(node::ParamValue(g[16 + k])));
     return out;
   };
   return make_episode_problem(std::move(e));

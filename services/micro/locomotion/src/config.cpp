@@ -35,6 +35,10 @@ void visit(LocomotionParams& p, Visitor&& v) {
   v.scalar("rhythm.mu_fl", r.mu_fl, Range::positive(), "", "μ_FL of G_STIM");
   v.scalar("rhythm.lambda_fl", r.lambda_fl, Range::any(), "", "λ_FL of G_STIM");
   v.scalar("rhythm.eta_fl", r.eta_fl, Range::any(), "", "η_FL of G_STIM");
+  v.scalar("rhythm.nociceptor_lambda_hl", r.nociceptor_lambda_hl, Range::any(), "", "λ_HL of the nociceptor term's G_STIM");
+  v.scalar("rhythm.nociceptor_eta_hl", r.nociceptor_eta_hl, Range::any(), "", "η_HL of the nociceptor term's G_STIM");
+  v.scalar("rhythm.nociceptor_lambda_fl", r.nociceptor_lambda_fl, Range::any(), "", "λ_FL of the nociceptor term's G_STIM");
+  v.scalar("rhythm.nociceptor_eta_fl", r.nociceptor_eta_fl, Range::any(), "", "η_FL of the nociceptor term's G_STIM");
   v.scalar("rhythm.theta", r.theta, Range::any(), "", "Θ, firing threshold (Eq. 3.18)");
   v.scalar("rhythm.gamma_ref", r.gamma_ref, {0, 1, true, true}, "", "γ^ref (Eq. 3.19)");
   v.scalar("rhythm.R", r.R, Range::positive(), "", "R, refractory drop (Eq. 3.19)");
@@ -119,6 +123,10 @@ void visit(LocomotionParams& p, Visitor&& v) {
   v.scalar("turn_gain", p.turn_gain, Range::closed(-1, 1), "rad", "hip_z per unit direction");
   v.scalar("turn_kp", p.turn_kp, Range::at_least(0), "s/rad", "turning-rate feedback, proportional");
   v.scalar("turn_ki", p.turn_ki, Range::at_least(0), "1/rad", "turning-rate feedback, integral (heading hold)");
+  v.scalar("turn_gain_injured", p.turn_gain_injured, Range::closed(-1, 1), "rad",
+           "turn_gain with a nociceptor at 1 (max N_j; linear between)");
+  v.scalar("turn_kp_injured", p.turn_kp_injured, Range::at_least(0), "s/rad", "turn_kp with a nociceptor at 1");
+  v.scalar("turn_ki_injured", p.turn_ki_injured, Range::at_least(0), "1/rad", "turn_ki with a nociceptor at 1");
   v.scalar("turn_integral_limit", p.turn_integral_limit, Range::at_least(0), "", "largest integral share of direction");
   v.scalar("body_weight", p.body_weight, Range::at_least(0), "N", "0: from the description");
   v.scalar("load_share", p.load_share, Range::closed(0.01, 1), "",

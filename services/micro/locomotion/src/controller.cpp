@@ -93,6 +93,8 @@ std::vector<ScheduledValue> default_slow_values() {
       {"load_filter_time", 0.04867667860747865},
       {"goal_stiffness", 16.702078530579467},
       {"goal_damping", 0.29586177004543757},
+      {"turn_kp", 0.3},
+      {"turn_ki", 0.6},
   };
 }
 
@@ -126,10 +128,12 @@ void validate(const LocomotionParams& p) {
                                 " (expected > min_swing_time " + std::to_string(p.min_swing_time) +
                                 ")");
   }
-  if (!std::isfinite(p.turn_gain)) {
-    throw std::invalid_argument("locomotion: turn_gain: not finite");
+  if (!std::isfinite(p.turn_gain) || !std::isfinite(p.turn_gain_injured)) {
+    throw std::invalid_argument("locomotion: turn_gain, turn_gain_injured: not finite");
   }
   for (const auto& [v, name] : {std::pair{p.turn_kp, "turn_kp"}, std::pair{p.turn_ki, "turn_ki"},
+                                std::pair{p.turn_kp_injured, "turn_kp_injured"},
+                                std::pair{p.turn_ki_injured, "turn_ki_injured"},
                                 std::pair{p.turn_integral_limit, "turn_integral_limit"}}) {
     if (!std::isfinite(v) || v < 0) {
       throw std::invalid_argument(std::string("locomotion: ") + name + ": " + std::to_string(v) + " (expected >= 0)");
@@ -315,13 +319,18 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     rg_in.swing[i] = s.legs[i].swing ? 1.0 : 0.0;
   }
   s.direction = in.direction;
-  if (std::isfinite(in.yaw_rate) && (p.turn_kp > 0 || p.turn_ki > 0)) {
+  // A weak leg turns the robot steadily (Th. 3.2.3.2): the nociceptor retunes the heading hold.
+  const double nociception = *std::max_element(in.nociceptor.begin(), in.nociceptor.end());
+  const auto injured = [nociception](double healthy, double hurt) { return healthy + nociception * (hurt - healthy); };
+  const double kp = injured(p.turn_kp, p.turn_kp_injured), ki = injured(p.turn_ki, p.turn_ki_injured);
+  const double turn_gain = injured(p.turn_gain, p.turn_gain_injured);
+  if (std::isfinite(in.yaw_rate) && (kp > 0 || ki > 0)) {
     const double e = in.turning_rate - in.yaw_rate;
-    if (p.turn_ki > 0) {
-      const double limit = p.turn_integral_limit / p.turn_ki;
+    if (ki > 0) {
+      const double limit = p.turn_integral_limit / ki;
       s.turn_integral = std::clamp(s.turn_integral + e * dt, -limit, limit);
     }
-    s.direction = std::clamp(in.direction + p.turn_kp * e + p.turn_ki * s.turn_integral, -1.0, 1.0);
+    s.direction = std::clamp(in.direction + kp * e + ki * s.turn_integral, -1.0, 1.0);
   }
   step_rhythm(p.rhythm, s.rhythm, rg_in);  // Eq. 3.15-3.19
   PatternInputs pf_in;
@@ -416,7 +425,7 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     hold(lj.hip_x, 0.0);
     // Turning (README): the hips turn one way in swing and back in stance, so the stance legs
     // rotate the body (fore and hind feet sit on opposite sides of their hip_z axes).
-    hold(lj.hip_z, -p.turn_gain * s.direction * (fore ? 1.0 : -1.0) * (leg.swing ? 1.0 : -1.0));
+    hold(lj.hip_z, -turn_gain * s.direction * (fore ? 1.0 : -1.0) * (leg.swing ? 1.0 : -1.0));
   }
   return s.outputs;
 }

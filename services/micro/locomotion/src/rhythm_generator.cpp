@@ -51,6 +51,10 @@ void validate(const RhythmParams& p) {
   require(std::isfinite(p.mu_fl) && p.mu_fl > 0, "mu_fl", p.mu_fl, "> 0 (log(mu_FL))");
   require(std::isfinite(p.lambda_fl), "lambda_fl", p.lambda_fl, "finite");
   require(std::isfinite(p.eta_fl), "eta_fl", p.eta_fl, "finite");
+  require(std::isfinite(p.nociceptor_lambda_hl), "nociceptor_lambda_hl", p.nociceptor_lambda_hl, "finite");
+  require(std::isfinite(p.nociceptor_eta_hl), "nociceptor_eta_hl", p.nociceptor_eta_hl, "finite");
+  require(std::isfinite(p.nociceptor_lambda_fl), "nociceptor_lambda_fl", p.nociceptor_lambda_fl, "finite");
+  require(std::isfinite(p.nociceptor_eta_fl), "nociceptor_eta_fl", p.nociceptor_eta_fl, "finite");
   require(std::isfinite(p.theta), "theta", p.theta, "finite");
   require(p.gamma_ref > 0 && p.gamma_ref < 1, "gamma_ref", p.gamma_ref, "in (0, 1)");
   require(std::isfinite(p.R) && p.R > 0, "R", p.R, "> 0");
@@ -96,6 +100,10 @@ RhythmParams rhythm_params_from_r(const std::array<double, 23>& r, const RhythmP
 
 RhythmParams default_rhythm_params() {
   RhythmParams p = rhythm_params_from_r(kDefaultR, RhythmParams{});
+  p.lambda_hl = kDefaultGStimShape[0];
+  p.eta_hl = kDefaultGStimShape[1];
+  p.lambda_fl = kDefaultGStimShape[2];
+  p.eta_fl = kDefaultGStimShape[3];
   p.w_ns = kDefaultWns;
   return p;
 }
@@ -108,17 +116,34 @@ RhythmState initial_rhythm_state(const RhythmParams& /*params*/) {
   return s;
 }
 
-double g_stim(const RhythmParams& p, bool fore, double s) {
+namespace {
+
+// Eq. 3.17's G_STIM forms: hind sigmoid, fore Gaussian in S_STIM.
+double g_stim_form(const RhythmParams& p, bool fore, double s, double lambda, double eta) {
   if (fore) {
-    const double u = p.lambda_fl * s - p.eta_fl;
+    const double u = lambda * s - eta;
     return std::exp(std::log(p.mu_fl) * u * u);
   }
-  return p.mu_hl / (1.0 + std::exp(-p.lambda_hl * s + p.eta_hl));
+  return p.mu_hl / (1.0 + std::exp(-lambda * s + eta));
+}
+
+}  // namespace
+
+double g_stim(const RhythmParams& p, bool fore, double s) {
+  return fore ? g_stim_form(p, true, s, p.lambda_fl, p.eta_fl) : g_stim_form(p, false, s, p.lambda_hl, p.eta_hl);
+}
+
+double g_stim_nociceptor(const RhythmParams& p, bool fore, double s) {
+  return fore ? g_stim_form(p, true, s, p.nociceptor_lambda_fl, p.nociceptor_eta_fl)
+              : g_stim_form(p, false, s, p.nociceptor_lambda_hl, p.nociceptor_eta_hl);
 }
 
 PerLeg sensory_feedback(const RhythmParams& p, const RhythmInputs& in) {
-  PerLeg g{};
-  for (std::size_t j = 0; j < kLegs; ++j) g[j] = g_stim(p, is_fore(j), in.speed_stimulus);
+  PerLeg g{}, g_ns{};
+  for (std::size_t j = 0; j < kLegs; ++j) {
+    g[j] = g_stim(p, is_fore(j), in.speed_stimulus);
+    g_ns[j] = g_stim_nociceptor(p, is_fore(j), in.speed_stimulus);
+  }
   PerLeg alpha{};
   for (std::size_t i = 0; i < kLegs; ++i) {
     double a = p.alpha0[i];
@@ -126,8 +151,9 @@ PerLeg sensory_feedback(const RhythmParams& p, const RhythmInputs& in) {
       a += in.force[j] * p.w_fr[i][j];  // Eq. 3.17, force afferent
       double w = 0;                      // Eq. 3.17, swing afferent reshaped by the nociceptor
       switch (p.nociceptor_form) {
-        case NociceptorForm::kAdditive:
-          w = p.w_sr[i][j] + in.nociceptor[j] * p.w_ns[i][j];
+        case NociceptorForm::kAdditive:  // each term with its G_STIM (reading 17)
+          a += g_ns[j] * in.swing[j] * in.nociceptor[j] * p.w_ns[i][j];
+          w = p.w_sr[i][j];
           break;
         case NociceptorForm::kMultiplicative:
           w = p.w_sr[i][j] * (1.0 + in.nociceptor[j] * p.w_ns[i][j]);

@@ -13,7 +13,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/walk_scenario_test.cpp)
   felis_test(locomotion_walk_scenario_test SOURCES walk_scenario_test.cpp
     LINK felis_locomotion_episode felis_gait_analysis felis_optimize TIMEOUT 240)
   target_compile_definitions(locomotion_walk_scenario_test PRIVATE
-    FELIS_SWEEP_PARAMS="${CMAKE_SOURCE_DIR}/services/micro/locomotion/config/optimized/sweep_ssga_seed31.yaml")
+    FELIS_GAIT_SWEEP_SCENARIO="${CMAKE_SOURCE_DIR}/simulation/scenarios/gait_sweep.yaml")
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/locomotion_service_test.cpp)
   felis_test(locomotion_service_test SOURCES locomotion_service_test.cpp

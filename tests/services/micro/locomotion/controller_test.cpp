@@ -303,7 +303,7 @@ TEST(LocomotionController, DirectionTurnsHipZOneWayInStanceAndBackInSwing) {
 }
 
 TEST(LocomotionController, TurningRateFeedbackSteersAgainstAMeasuredYawRate) {
-  const LocomotionModel m = make_locomotion_model(robot_description(), LocomotionParams{});
+  const LocomotionModel m = make_locomotion_model(robot_description(), unscheduled());
   LocomotionState s = make_locomotion_state(m);
   LocomotionInputs in = standing_inputs(m, 0.5);
   // No gyro: the command alone.
@@ -321,7 +321,7 @@ TEST(LocomotionController, TurningRateFeedbackSteersAgainstAMeasuredYawRate) {
   EXPECT_NEAR(s.turn_integral * m.params.turn_ki, -m.params.turn_integral_limit, 1e-9);
   EXPECT_DOUBLE_EQ(s.direction, std::max(-1.0, -m.params.turn_kp * 0.2 - m.params.turn_integral_limit));
   // Off when both gains are 0.
-  LocomotionParams off;
+  LocomotionParams off = unscheduled();
   off.turn_kp = off.turn_ki = 0;
   const LocomotionModel m_off = make_locomotion_model(robot_description(), off);
   LocomotionState s_off = make_locomotion_state(m_off);

@@ -3,7 +3,7 @@
 // short versions of the acceptance of issue #5: walks on flat ground and on ±2 cm rough terrain
 // without falling, forward faster than 0.1 m/s, with a lateral-sequence footfall order, and
 // holds its heading; walks slowly (S_STIM 0.5) on rough terrain; keeps walking straight after a
-// leg injury with a changed gait.
+// leg injury with a changed gait; shows the thesis's gait sequence over one S_STIM ramp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +14,10 @@
 #include "felis/gait/gait_analysis.h"
 #include "felis/locomotion/config.h"
 #include "felis/optimize/locomotion_problems.h"
+#include "felis/robot/robot_description.h"
+#include "felis/sim/scenario.h"
 #include "felis/tools/locomotion_episode.h"
+#include "felis/tools/scenario_walk.h"
 
 namespace {
 
@@ -112,14 +115,17 @@ TEST_P(LegInjury, KeepsWalkingStraightWithAChangedGait) {
 INSTANTIATE_TEST_SUITE_P(EachLeg, LegInjury, ::testing::Values(0u, 1u, 2u, 3u),
                          [](const auto& leg) { return std::string(felis::locomotion::kLegNames[leg.param]); });
 
-// Th. 3.2.3.1, Fig. 3.15: with the shipped sweep parameters (config/optimized, not the defaults:
-// README) one S_STIM ramp 0.5 -> 2.5 over 24 s shows four of the thesis's gaits in its order
-// (walk, amble, pace, symmetrical walk, trot), each in a segment of at least 2 strides.
-TEST(GaitSweep, ShippedSweepParametersShowFourGaitsInTheThesisOrder) {
-  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kFlat, 24.0, 0.5);
-  spec.stimulus = {0.5, 2.0 / 24.0};
-  spec.params = felis::locomotion::load_locomotion_params(FELIS_SWEEP_PARAMS);
-  const EpisodeResult e = felis::tools::run_episode(spec);
-  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
-  EXPECT_GE(felis::optimize::gait_order_score(e.gait, 2), 4u) << felis::gait::to_json(e.gait);
+// Th. 3.2.3.1, Fig. 3.15: the defaults over the gait_sweep scenario (S_STIM from 0 to 2.5 over
+// 6000 steps), run as `felis sim run --motion locomotion` runs it, through the sensor models:
+// four or more of the thesis's gaits in its order (walk, amble, pace, symmetrical walk, trot),
+// each in a segment of at least 2 strides. Seeds 21 (the scenario's) and 25 (not tuned on).
+TEST(GaitSweep, DefaultsShowFourGaitsInTheThesisOrderThroughTheSensorModels) {
+  const auto robot = felis::robot::load_default_robot_description();
+  for (std::uint64_t seed : {21u, 25u}) {
+    felis::sim::Scenario scenario = felis::sim::load_scenario(FELIS_GAIT_SWEEP_SCENARIO);
+    scenario.seed = seed;
+    const auto r = felis::tools::run_scenario_walk(robot, scenario, {});
+    EXPECT_FALSE(r.fell) << "seed " << seed << " fell at " << r.fell_at << " s";
+    EXPECT_GE(felis::optimize::gait_order_score(r.gait, 2), 4u) << "seed " << seed << ": " << felis::gait::to_json(r.gait);
+  }
 }

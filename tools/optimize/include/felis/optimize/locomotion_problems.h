@@ -73,9 +73,23 @@ struct InjuryProblemOptions {
   tools::WorldSpec world;
   double distance_scale = 1.0;   // 1/m: d^SAG in the sigmoid of Eq. 3.22 (README)
   double fall_penalty = 10.0;
-  // Also the heading hold (turn_gain, turn_kp, turn_ki; not in the thesis) as genes.
+  // Also the heading hold of the injured robot (turn_gain_injured, turn_kp_injured,
+  // turn_ki_injured; not in the thesis) as genes.
   bool with_turning = false;
+  // Also the nociceptor term's G_STIM shape (rhythm.nociceptor_lambda_hl, _eta_hl, _lambda_fl,
+  // _eta_fl; reading 17 of the locomotion README) as genes.
+  bool with_g_stim = false;
+  // Score the acceptance criteria instead of Eq. 3.22: a healthy run first, then each injured
+  // leg adds criterion_penalty per unit of distance share below min_share and per rad of
+  // heading drift beyond max_heading, plus (1 - share) / 10 (more distance is better) and falls.
+  bool criteria = false;
+  double min_share = 0.65;
+  double max_heading = 0.15;
+  double criterion_penalty = 10.0;
 };
+// The injury criteria term of one injured run against the healthy one (see criteria above).
+double injury_criteria_term(const tools::EpisodeResult& healthy, const tools::EpisodeResult& injured,
+                            double min_share, double max_heading, double criterion_penalty);
 // Σ over the four injured legs of Eq. 3.22 as read in the README:
 // 1 / (1 + exp(k d^SAG)) + |d^FRO| + falls, distances from the injury on.
 double injury_fitness(const std::vector<tools::EpisodeResult>& results, const InjuryProblemOptions& o);
@@ -110,6 +124,17 @@ struct SweepProblemOptions {
   double quiet_below = 0;
   double quiet_level = 0.02;
   double quiet_penalty = 10.0;
+  // Also the walk and injury criteria (issue #5's protocol): a healthy run at S_STIM 1 for
+  // injury_seconds, then each leg weakened to 40 % at 7 s. Each adds fall_penalty for a fall,
+  // criterion_penalty per m/s the healthy run is below min_speed, per unit of distance share an
+  // injured run keeps below min_share of the healthy distance and per rad its heading drift
+  // exceeds max_heading.
+  bool guard_injuries = false;
+  double injury_seconds = 30.0;
+  double min_speed = 0.25;
+  double min_share = 0.6;
+  double max_heading = 0.2;
+  double criterion_penalty = 10.0;
 };
 // The largest swing-afferent input of Eq. 3.17 any RG neuron receives at S_STIM in [0, s_max]
 // with every leg in swing: max_i Σ_j |G_STIM,j(S) w_SR,ij|.

@@ -57,7 +57,8 @@ struct SpeedSchedule {
   std::vector<ScheduledValue> values;
 };
 // The defaults' slow end: optimized/stability_ssga_seed13.yaml (10 of 10 rough seeds at S_STIM
-// 0.5); its keys are the schedulable set, the scalars the stability optimizer tunes.
+// 0.5) with its heading hold; its keys are the schedulable set: the scalars the stability
+// optimizer tunes and the turning-rate feedback gains.
 std::vector<ScheduledValue> default_slow_values();
 
 struct LocomotionParams {
@@ -96,6 +97,9 @@ struct LocomotionParams {
   double turn_kp = 0.3;   // per rad/s
   double turn_ki = 0.6;   // per rad
   double turn_integral_limit = 1.0;  // |turn_ki ∫e| at most this (anti wind-up)
+  // The heading hold with a nociceptor at 1 (max_j N_j; linear between): a weak leg turns the
+  // robot steadily, which the healthy gains leave as a heading error (README, "Making it walk").
+  double turn_gain_injured = 0.2, turn_kp_injured = 0.3, turn_ki_injured = 0.6;
   SpeedSchedule speed_schedule{0.5, 1.0, default_slow_values()};
 };
 

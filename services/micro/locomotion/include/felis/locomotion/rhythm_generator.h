@@ -45,6 +45,11 @@ struct RhythmParams {
   //   hind: μ_HL / (1 + exp(-λ_HL S_STIM + η_HL)),  fore: exp(log(μ_FL) (λ_FL S_STIM - η_FL)^2)
   double mu_hl = 1.676, lambda_hl = 2.0, eta_hl = 2.0;   // μ_HL Table 3.3; λ_HL, η_HL README
   double mu_fl = 0.501, lambda_fl = 2.04, eta_fl = 1.0;  // μ_FL, λ_FL Table 3.3; η_FL README
+  // The G_STIM of the nociceptor term N_j w_NS,ij (additive form): the same forms and μ with
+  // their own λ, η (README reading 17), so that reshaping the swing afferent's G_STIM for the
+  // gait sequence does not silence the injury compensation. Defaults: λ, η above.
+  double nociceptor_lambda_hl = 2.0, nociceptor_eta_hl = 2.0;
+  double nociceptor_lambda_fl = 2.04, nociceptor_eta_fl = 1.0;
   double theta = 0.1;      // Θ, firing threshold, Eq. 3.18
   double gamma_ref = 0.2;  // γ^ref in (0, 1), discount of h^ref per tick, Eq. 3.19
   double R = 12.5;         // R > 0, refractory drop after a spike, Eq. 3.19, Table 3.3
@@ -61,10 +66,18 @@ void validate(const RhythmParams& params);
 // table, see README). Other fields are copied from `base`. Throws std::invalid_argument for r_1
 // outside 1..6 (rounded to the nearest integer).
 RhythmParams rhythm_params_from_r(const std::array<double, 23>& r, const RhythmParams& base = {});
-// The shipped hand-picked default (README, "Default coupling"): r_1 = 4, (r_2..r_7) = (0, 1.8,
-// 0.6, 0.6, 0, 1.8), no force or swing feedback: a lateral-sequence walk rhythm (lateral phase
-// 0.25) with a 0.5 s period at S_STIM = 1, until the optimizer (SPEC §6.5) replaces it.
-inline constexpr std::array<double, 23> kDefaultR = {4, 0, 1.8, 0.6, 0.6, 0, 1.8};
+// The shipped default (README, "Default coupling"): r_1 = 4, (r_2..r_7) = (0, 1.8, 0.6, 0.6, 0,
+// 1.8) hand-picked, a lateral-sequence walk rhythm (lateral phase 0.25) with a 0.5 s period at
+// S_STIM = 1; no force feedback (r_8..r_15 = 0); the swing afferents r_16..r_23 from `felis
+// optimize sweep` through the sensor models (config/optimized/sweep_ssga_seed42.yaml, README).
+inline constexpr std::array<double, 23> kDefaultR = {
+    4, 0, 1.8, 0.6, 0.6, 0, 1.8, 0, 0, 0, 0, 0, 0, 0, 0,
+    1.0407758017894928, -1.3434737164648625, -1.8114838637392632, -1.4933005646308579,
+    0.82471481060304841, 1.4285633124728356, -0.46362759776892015, 0.99082898273920372};
+// The swing afferent's G_STIM shape of the defaults (λ_HL, η_HL, λ_FL, η_FL; same run): near 0 at
+// and below S_STIM 1, rising above it (README reading 17).
+inline constexpr std::array<double, 4> kDefaultGStimShape = {1.3558551661041109, 6.4899005109324106,
+                                                             0.5982099529859245, 5.8885265031549103};
 // The shipped w_NS (row receiver RG i, column injured leg j; legs lf, rf, lh, rh): `felis optimize
 // injury` (Eq. 3.22) on the robot's defaults, config/optimized/injury_ssga_seed23.yaml (README).
 inline constexpr Matrix4 kDefaultWns = {{
@@ -99,6 +112,8 @@ struct RhythmInputs {
 
 // G_STIM of Eq. 3.17 for a fore or hind leg.
 double g_stim(const RhythmParams& params, bool fore, double speed_stimulus);
+// The nociceptor term's G_STIM (README reading 17).
+double g_stim_nociceptor(const RhythmParams& params, bool fore, double speed_stimulus);
 // α_i of Eq. 3.17 for all four neurons.
 PerLeg sensory_feedback(const RhythmParams& params, const RhythmInputs& inputs);
 // One control tick: Eq. 3.15-3.16 over dt (Euler sub-steps in S_STIM-scaled time), then
