@@ -104,6 +104,10 @@ RhythmParams default_rhythm_params() {
   p.eta_hl = kDefaultGStimShape[1];
   p.lambda_fl = kDefaultGStimShape[2];
   p.eta_fl = kDefaultGStimShape[3];
+  p.nociceptor_lambda_hl = kDefaultNociceptorGStimShape[0];
+  p.nociceptor_eta_hl = kDefaultNociceptorGStimShape[1];
+  p.nociceptor_lambda_fl = kDefaultNociceptorGStimShape[2];
+  p.nociceptor_eta_fl = kDefaultNociceptorGStimShape[3];
   p.w_ns = kDefaultWns;
   return p;
 }

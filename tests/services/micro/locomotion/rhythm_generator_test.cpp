@@ -179,6 +179,7 @@ TEST(RhythmGenerator, NociceptorReshapesSwingCouplingAsEq317) {
       p.w_fr[i][j] = 0.3 * j;
     }
   }
+  p.nociceptor_eta_hl = 3.0;  // the nociceptor term's own G_STIM (reading 17)
   RhythmInputs in;
   in.speed_stimulus = 0.8;
   in.swing = {1.0, 0.0, 1.0, 0.5};
@@ -187,9 +188,11 @@ TEST(RhythmGenerator, NociceptorReshapesSwingCouplingAsEq317) {
   in.nociceptor[kLh] = 1.0;
   const PerLeg injured = sensory_feedback(p, in);
   const double g_lh = g_stim(p, false, 0.8);
+  const double g_ns_lh = g_stim_nociceptor(p, false, 0.8);
+  ASSERT_NE(g_ns_lh, g_lh);
   for (std::size_t i = 0; i < kLegs; ++i) {
-    // Additive reading: the injured leg's swing afferent gains N_j w_NS,ij.
-    EXPECT_NEAR(injured[i] - healthy[i], g_lh * 1.0 * p.w_ns[i][kLh], 1e-12) << "neuron " << i;
+    // Additive reading: the injured leg's swing afferent gains N_j w_NS,ij, with its G_STIM.
+    EXPECT_NEAR(injured[i] - healthy[i], g_ns_lh * 1.0 * p.w_ns[i][kLh], 1e-12) << "neuron " << i;
     double expected = p.alpha0[i];
     for (std::size_t j = 0; j < kLegs; ++j) {
       expected += in.force[j] * p.w_fr[i][j] +
@@ -214,6 +217,9 @@ TEST(RhythmGenerator, NociceptorReshapesSwingCouplingAsEq317) {
 TEST(RhythmGenerator, NociceptorChangesTheRhythm) {
   RhythmParams p = default_rhythm_params();
   for (std::size_t i = 0; i < kLegs; ++i) p.w_ns[i][kLf] = i == kLf ? -1.5 : 1.0;
+  // The fore G_STIM of Table 3.3's λ_FL (the defaults' nociceptor shape is ~0 at S_STIM 1).
+  p.nociceptor_lambda_fl = 2.04;
+  p.nociceptor_eta_fl = 1.0;
   RhythmState healthy = initial_rhythm_state(p), injured = healthy;
   RhythmInputs in;
   in.speed_stimulus = 1.0;

@@ -78,13 +78,16 @@ inline constexpr std::array<double, 23> kDefaultR = {
 // and below S_STIM 1, rising above it (README reading 17).
 inline constexpr std::array<double, 4> kDefaultGStimShape = {1.3558551661041109, 6.4899005109324106,
                                                              0.5982099529859245, 5.8885265031549103};
-// The shipped w_NS (row receiver RG i, column injured leg j; legs lf, rf, lh, rh): `felis optimize
-// injury` (Eq. 3.22) on the robot's defaults, config/optimized/injury_ssga_seed23.yaml (README).
+// The shipped w_NS (row receiver RG i, column injured leg j; legs lf, rf, lh, rh) and the
+// nociceptor term's G_STIM shape (λ_HL, η_HL, λ_FL, η_FL; reading 17): `felis optimize injury
+// --injury-criteria` on the robot's defaults, config/optimized/injury_ssga_seed25.yaml (README).
 inline constexpr Matrix4 kDefaultWns = {{
-    {0.004267846347673787, 1.26931, 0.7946024437726903, 1.94404},
-    {-1.8040787295842953, -0.0206634, 1.40269, 1.1942971736644934},
-    {1.2161256947593246, -0.26684985276560563, 0.378707, 2.66528},
-    {-1.7853774147735055, 0.271356, -1.3578575372275388, 0.593099}}};
+    {0.12104893406966669, -1.911010547533093, 1.0290207929174975, -0.05217641819810709},
+    {-0.9394182378288838, -0.7478702494082818, -2.359864474187197, 0.5857848024269439},
+    {1.4603820581530669, 0.31431724302599207, -1.5755481987119777, 2.7876487285526874},
+    {0.5885245843019666, -0.18218605054097314, -0.24635177715419854, 1.8693056186026054}}};
+inline constexpr std::array<double, 4> kDefaultNociceptorGStimShape = {1.4679261580485343, 5.127266243704505,
+                                                                       5.679887336162264, 0.2869070587612056};
 RhythmParams default_rhythm_params();
 // The permutation of Table 3.2 for r_1 (1..6): neuron ids (0-based) of A, B, C among 1, 2, 3.
 std::array<std::size_t, 3> rg_permutation(int r1);
