@@ -81,17 +81,7 @@ EpisodeResult run_settled(sim::Plant& plant, const EpisodeSpec& spec, const Tick
   const loco::LocomotionModel model = loco::make_locomotion_model(robot, spec.params);
   loco::LocomotionState state = loco::make_locomotion_state(model);
   loco::LocomotionInputs in = loco::make_locomotion_inputs(model);
-  std::array<std::size_t, loco::kLegs> plant_leg{};
-  for (std::size_t i = 0; i < loco::kLegs; ++i) {
-    bool found = false;
-    for (std::size_t k = 0; k < robot.legs().size(); ++k) {
-      if (robot.legs()[k].name == loco::kLegNames[i]) {
-        plant_leg[i] = k;
-        found = true;
-      }
-    }
-    if (!found) throw std::invalid_argument(std::string("robot has no leg ") + loco::kLegNames[i]);
-  }
+  const std::array<std::size_t, loco::kLegs> plant_leg = leg_indices(robot);
   auto commands = plant.commands();
   const double dt = model.params.rhythm.dt;
 
@@ -193,6 +183,21 @@ void settle(sim::Plant& plant, const EpisodeSpec& spec) {
 }
 
 }  // namespace
+
+std::array<std::size_t, loco::kLegs> leg_indices(const robot::RobotDescription& robot) {
+  std::array<std::size_t, loco::kLegs> index{};
+  for (std::size_t i = 0; i < loco::kLegs; ++i) {
+    bool found = false;
+    for (std::size_t k = 0; k < robot.legs().size(); ++k) {
+      if (robot.legs()[k].name == loco::kLegNames[i]) {
+        index[i] = k;
+        found = true;
+      }
+    }
+    if (!found) throw std::invalid_argument(std::string("robot has no leg ") + loco::kLegNames[i]);
+  }
+  return index;
+}
 
 EpisodeResult run_episode(const robot::RobotDescription& robot, const EpisodeSpec& spec,
                           const TickObserver& observer) {

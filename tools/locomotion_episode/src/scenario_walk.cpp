@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "felis/sim/scripted_motion.h"
+#include "felis/tools/locomotion_episode.h"
 
 namespace felis::tools {
 
@@ -13,18 +14,8 @@ namespace loco = felis::locomotion;
 ScenarioDriver::ScenarioDriver(const robot::RobotDescription& robot, const loco::LocomotionParams& params)
     : model_(loco::make_locomotion_model(robot, params)),
       state_(loco::make_locomotion_state(model_)),
-      in_(loco::make_locomotion_inputs(model_)) {
-  for (std::size_t i = 0; i < loco::kLegs; ++i) {
-    bool found = false;
-    for (std::size_t k = 0; k < robot.legs().size(); ++k) {
-      if (robot.legs()[k].name == loco::kLegNames[i]) {
-        leg_[i] = k;
-        found = true;
-      }
-    }
-    if (!found) throw std::invalid_argument(std::string("robot has no leg ") + loco::kLegNames[i]);
-  }
-}
+      in_(loco::make_locomotion_inputs(model_)),
+      leg_(leg_indices(robot)) {}
 
 void ScenarioDriver::injure(const std::string& leg) {
   for (std::size_t i = 0; i < loco::kLegs; ++i)

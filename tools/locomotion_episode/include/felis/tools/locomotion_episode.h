@@ -47,6 +47,10 @@ struct WorldSpec {
 };
 sim::World make_world(const WorldSpec& spec);
 
+// The description's leg index of each leg of the core (lf, rf, lh, rh). Throws
+// std::invalid_argument naming a missing leg.
+std::array<std::size_t, locomotion::kLegs> leg_indices(const robot::RobotDescription& robot);
+
 // S_STIM(t) = max(0, start + ramp t).
 struct StimulusSchedule {
   double start = 1.0;
