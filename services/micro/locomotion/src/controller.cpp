@@ -23,6 +23,7 @@ std::array<std::size_t, 3> reflex_partners(std::size_t i) {
   return {contralateral(i), ipsilateral(i), diagonal(i)};
 }
 
+// Scheduled fields are byte offsets into LocomotionParams, so a copied state needs no fix-up.
 double& field_at(LocomotionParams& p, std::ptrdiff_t offset) {
   return *reinterpret_cast<double*>(reinterpret_cast<char*>(&p) + offset);
 }
@@ -196,7 +197,6 @@ LocomotionModel make_locomotion_model(const robot::RobotDescription& robot,
   double mass = 0;
   for (const auto& link : robot.links()) mass += link.inertial.mass;
   m.body_weight = params.body_weight > 0 ? params.body_weight : mass * 9.81;
-  m.load_unit = params.load_share * m.body_weight;
   if (params.speed_schedule.s_base > 0) {
     LocomotionParams base = params;
     for (const ScheduledValue& v : params.speed_schedule.values) {
@@ -306,7 +306,7 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
   }
   const LocomotionParams& p = s.params;
   const double dt = p.rhythm.dt;
-  const double load_unit = p.load_share * m.body_weight;
+  const double load_unit = p.load_share * m.body_weight;  // F_j = force / load_unit (load_share scheduled)
 
   // Afferents of this tick: F_j over the leg's load unit, S_j from the swing state of last tick.
   RhythmInputs rg_in;

@@ -128,7 +128,6 @@ struct LocomotionModel {
   std::vector<double> lower, upper;     // rad, joint limits
   std::vector<bool> muscle_driven;      // per joint: hip_y and knee of every leg
   double body_weight = 0;               // N
-  double load_unit = 0;                 // N, load_share x body_weight: F_j = force / load_unit
   // The speed schedule resolved to fields: byte offset of the scalar in LocomotionParams, its
   // value at s_slow and at s_base. Only parameters whose two ends differ.
   struct ScheduledField {
