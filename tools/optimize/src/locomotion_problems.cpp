@@ -285,9 +285,9 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
       for (std::size_t k = 0; k < std::max<std::size_t>(options.repeats, 1); ++k) {
         sim::Scenario s = *scenario;
         s.seed += k;
-        const tools::ScenarioWalkResult w = tools::run_scenario_walk(*robot, s, p);
+        tools::ScenarioWalkResult w = tools::run_scenario_walk(*robot, s, p);
         tools::EpisodeResult& r = out.emplace_back();
-        r.gait = w.gait;
+        r.gait = std::move(w.gait);
         r.fell = w.fell;
         r.fell_at = w.fell_at;
         r.diverged = w.diverged;
@@ -494,40 +494,36 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
       initial.push_back(base_params.rhythm.w_ns[i][j]);
     }
   }
-  // Scalar genes after the 16 w_NS: their parameter-file keys and fields; all act only while a
-  // nociceptor is active.
+  // Scalar genes after the 16 w_NS, by parameter-file key; all act only while a nociceptor is
+  // active.
   struct ScalarGene {
     const char* key;
     double lower, upper;
-    double loco::LocomotionParams::*field = nullptr;
-    double loco::RhythmParams::*rhythm_field = nullptr;
   };
   std::vector<ScalarGene> scalars;
   if (options.with_turning) {
-    scalars.push_back({"turn_gain_injured", 0, 0.5, &loco::LocomotionParams::turn_gain_injured});
-    scalars.push_back({"turn_kp_injured", 0, 1.5, &loco::LocomotionParams::turn_kp_injured});
-    scalars.push_back({"turn_ki_injured", 0, 3, &loco::LocomotionParams::turn_ki_injured});
+    scalars.push_back({"turn_gain_injured", 0, 0.5});
+    scalars.push_back({"turn_kp_injured", 0, 1.5});
+    scalars.push_back({"turn_ki_injured", 0, 3});
   }
   if (options.with_g_stim) {
-    scalars.push_back({"rhythm.nociceptor_lambda_hl", 0.5, 6, nullptr, &loco::RhythmParams::nociceptor_lambda_hl});
-    scalars.push_back({"rhythm.nociceptor_eta_hl", -2, 8, nullptr, &loco::RhythmParams::nociceptor_eta_hl});
-    scalars.push_back({"rhythm.nociceptor_lambda_fl", 0.5, 6, nullptr, &loco::RhythmParams::nociceptor_lambda_fl});
-    scalars.push_back({"rhythm.nociceptor_eta_fl", -2, 8, nullptr, &loco::RhythmParams::nociceptor_eta_fl});
+    scalars.push_back({"rhythm.nociceptor_lambda_hl", 0.5, 6});
+    scalars.push_back({"rhythm.nociceptor_eta_hl", -2, 8});
+    scalars.push_back({"rhythm.nociceptor_lambda_fl", 0.5, 6});
+    scalars.push_back({"rhythm.nociceptor_eta_fl", -2, 8});
   }
+  loco::LocomotionParams start = base_params;
   for (const ScalarGene& g : scalars) {
     const std::string key = g.key;
     e.genome.genes.push_back({key.starts_with("rhythm.") ? key.substr(7) : key, g.lower, g.upper, false});
-    initial.push_back(g.field ? base_params.*g.field : base_params.rhythm.*g.rhythm_field);
+    initial.push_back(*loco::scalar_field(start, key));
   }
   e.initial = initial;
   e.base = base;
   e.params = [base_params, scalars](const Genome& g) {
     loco::LocomotionParams p = base_params;
     for (std::size_t k = 0; k < 16; ++k) p.rhythm.w_ns[k / 4][k % 4] = g[k];
-    for (std::size_t k = 0; k < scalars.size(); ++k) {
-      if (scalars[k].field) p.*scalars[k].field = g[16 + k];
-      else p.rhythm.*scalars[k].rhythm_field = g[16 + k];
-    }
+    for (std::size_t k = 0; k < scalars.size(); ++k) *loco::scalar_field(p, scalars[k].key) = g[16 + k];
     return p;
   };
   e.episodes = [options](const loco::LocomotionParams& p) {

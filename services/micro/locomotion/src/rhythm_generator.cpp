@@ -134,12 +134,12 @@ double g_stim_form(const RhythmParams& p, bool fore, double s, double lambda, do
 }  // namespace
 
 double g_stim(const RhythmParams& p, bool fore, double s) {
-  return fore ? g_stim_form(p, true, s, p.lambda_fl, p.eta_fl) : g_stim_form(p, false, s, p.lambda_hl, p.eta_hl);
+  return g_stim_form(p, fore, s, fore ? p.lambda_fl : p.lambda_hl, fore ? p.eta_fl : p.eta_hl);
 }
 
 double g_stim_nociceptor(const RhythmParams& p, bool fore, double s) {
-  return fore ? g_stim_form(p, true, s, p.nociceptor_lambda_fl, p.nociceptor_eta_fl)
-              : g_stim_form(p, false, s, p.nociceptor_lambda_hl, p.nociceptor_eta_hl);
+  return g_stim_form(p, fore, s, fore ? p.nociceptor_lambda_fl : p.nociceptor_lambda_hl,
+                     fore ? p.nociceptor_eta_fl : p.nociceptor_eta_hl);
 }
 
 PerLeg sensory_feedback(const RhythmParams& p, const RhythmInputs& in) {
