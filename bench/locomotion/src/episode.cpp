@@ -35,7 +35,7 @@ std::string injury_json(const felis::tools::EpisodeSpec& spec, const felis::tool
 }  // namespace
 
 int main(int argc, char** argv) {
-  double seconds = 10, speed = 1.0, ramp = 0, settle = 0.5;
+  double seconds = 10, speed = loco::kTunedWalkStimulus, ramp = 0, settle = 0.5;
   std::string config, servo_reference, mode = "position", world = "flat";
   double amplitude = 0.02, report = 1.0, field_length = 10.0;
   std::uint64_t seed = 1;

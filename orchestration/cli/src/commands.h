@@ -83,7 +83,7 @@ struct SimRunOptions {
   std::filesystem::path scenario;
   std::string motion = "stand";        // stand | trot (scripted, simulation/plant/scripted_motion.h)
                                        // | locomotion (the CPG core of services/micro/locomotion)
-  // S_STIM of the locomotion motion; none: the scenario's walking_provision, else 1.0.
+  // S_STIM of the locomotion motion; none: the scenario's walking_provision, else 2.0.
   std::optional<double> speed_stimulus;
   std::filesystem::path locomotion_params;  // parameter file of the locomotion core; empty: defaults
   std::optional<std::uint64_t> seed;   // overrides the scenario's

@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"stand", "trot", "locomotion"}));
   sim_run->add_option("--speed", sim_o.speed_stimulus,
-                      "Constant S_STIM of --motion locomotion (default: the scenario's walking_provision, else 1)")
+                      "Constant S_STIM of --motion locomotion (default: the scenario's walking_provision, else 2)")
       ->check(CLI::Range(0.0, 10.0));
   sim_run->add_option("--params", sim_o.locomotion_params,
                       "Locomotion parameter file (services/micro/locomotion/config/*.yaml) for --motion locomotion")

@@ -217,7 +217,7 @@ TEST(FelisCli, SimRunOfTheGaitSweepScenarioLabelsSegmentsWithTheirSpeedStimulus)
   }
   ASSERT_FALSE(starts.empty()) << doc[0];
   EXPECT_TRUE(std::is_sorted(starts.begin(), starts.end()));
-  // The ramp: 1/12 per second from 0 (time step / 2400), so S_STIM grows along the segments.
+  // The ramp: 1/6 per second from 0 (time step / 1200), so S_STIM grows along the segments.
   EXPECT_TRUE(std::is_sorted(from.begin(), from.end()));
-  for (std::size_t i = 0; i < starts.size(); ++i) EXPECT_NEAR(from[i], starts[i] * 1e-9 / 12.0, 0.01) << i;
+  for (std::size_t i = 0; i < starts.size(); ++i) EXPECT_NEAR(from[i], starts[i] * 1e-9 / 6.0, 0.01) << i;
 }

@@ -15,7 +15,7 @@ namespace {
 EpisodeSpec short_walk(double seconds) {
   EpisodeSpec spec;
   spec.seconds = seconds;
-  spec.stimulus = felis::tools::StimulusSchedule::constant(1.0);
+  spec.stimulus = felis::tools::StimulusSchedule::constant(loco::kTunedWalkStimulus);
   return spec;
 }
 
@@ -47,7 +47,7 @@ TEST(LocomotionEpisode, RunnerReusingItsSettledPlantEqualsAFreshEpisode) {
   expect_same(runner.run(spec), fresh);
   // Another episode in between (other S_STIM, an injury) must leave nothing behind.
   auto other = short_walk(0.5);
-  other.stimulus = felis::tools::StimulusSchedule::constant(1.5);
+  other.stimulus = felis::tools::StimulusSchedule::constant(3.0);
   other.injury = felis::tools::LegInjury{loco::kRf, 0.1};
   runner.run(other);
   expect_same(runner.run(spec), fresh);

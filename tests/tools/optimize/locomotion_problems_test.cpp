@@ -254,22 +254,37 @@ TEST(StabilityProblem, KeyGenesStartFromTheBaseAndFillEveryKeyOfTheResultFile) {
   EXPECT_TRUE(std::isfinite(q.make_evaluator()->evaluate(*q.initial)));
 }
 
-TEST(StabilityProblem, SlowEndGenesStartFromAndFillTheSpeedSchedulesSlowValues) {
-  const auto genes = opt::slow_end_genes(opt::stability_genes());
+namespace {
+
+void expect_scheduled_end_genes(const std::vector<opt::KeyGene>& genes, const std::string& key,
+                                loco::LocomotionParams (*end)(const loco::LocomotionParams&)) {
   const opt::Problem p = opt::stability_problem(opt::load_base_params(""), opt::StabilityProblemOptions{}, genes);
   const loco::LocomotionParams d;
-  const loco::LocomotionParams slow = loco::slow_end(d);
   std::size_t damping = genes.size();
   for (std::size_t k = 0; k < genes.size(); ++k)
     if (genes[k].name == "goal_damping") damping = k;
   ASSERT_LT(damping, genes.size());
-  EXPECT_EQ(genes[damping].keys.front(), "speed_schedule.slow.goal_damping");
-  EXPECT_EQ((*p.initial)[damping], slow.goal_damping);
+  EXPECT_EQ(genes[damping].keys.front(), key);
+  EXPECT_EQ((*p.initial)[damping], end(d).goal_damping);
   opt::Genome g = *p.initial;
   g[damping] = 0.123;
   const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
-  EXPECT_EQ(loco::slow_end(loaded).goal_damping, 0.123);
+  EXPECT_EQ(end(loaded).goal_damping, 0.123);
   EXPECT_EQ(loaded.goal_damping, d.goal_damping);  // the base value stays
+}
+
+}  // namespace
+
+TEST(StabilityProblem, SlowEndGenesStartFromAndFillTheSpeedSchedulesSlowValues) {
+  expect_scheduled_end_genes(opt::slow_end_genes(opt::stability_genes()), "speed_schedule.slow.goal_damping",
+                             &loco::slow_end);
+}
+
+TEST(StabilityProblem, CrawlEndGenesStartFromAndFillTheSpeedSchedulesCrawlValues) {
+  expect_scheduled_end_genes(opt::crawl_end_genes(opt::stability_genes()), "speed_schedule.crawl.goal_damping",
+                             &loco::crawl_end);
+  const loco::LocomotionParams d;
+  EXPECT_NE(loco::crawl_end(d).goal_damping, loco::slow_end(d).goal_damping);
 }
 
 TEST(SweepProblem, SwingOnlyKeepsTheRhythmCouplingAndAGuardEpisodeCountsItsFall) {

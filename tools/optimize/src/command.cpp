@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "felis/locomotion/controller.h"
+
 namespace felis::optimize {
 
 void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
@@ -96,7 +98,7 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
                  "sweep: score this scenario file through the sensor models (felis sim run) instead of the episode ramp; --sweep-repeats seeds")
       ->check(CLI::ExistingFile);
   app.add_flag("--sweep-guard-injuries", c.sweep.guard_injuries,
-               "sweep: also a healthy 30 s walk at S_STIM 1 (>= 0.25 m/s) and each leg weakened to 40 % at 7 s (>= 60 % of its distance, heading within 0.2 rad)");
+               "sweep: also a healthy 30 s walk at S_STIM 2 (>= 0.25 m/s) and each leg weakened to 40 % at 7 s (>= 60 % of its distance, heading within 0.2 rad)");
   app.add_option("--sweep-quiet-below", c.sweep.quiet_below,
                  "sweep: keep the swing afferents G_STIM w_SR below 0.02 up to this S_STIM (0: no such term)")
       ->capture_default_str()->check(CLI::Range(0.0, 10.0));
@@ -108,10 +110,13 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
   app.add_option("--stability-flat-min-speed", c.stability_flat_min_speed,
                  "stability: forward speed (m/s) the flat episode should keep; each m/s below adds 10")->capture_default_str();
   app.add_flag("--stability-injuries", c.stability_injuries,
-               "stability: also four injured episodes (40 % at 5 s, 10 s after, S 1) scored by Eq. 3.22");
-  app.add_flag("--stability-slow-end", c.stability_slow_end,
-               "stability: the genes are the speed schedule's slow values (speed_schedule.slow.<key>), what S_STIM <= s_slow runs on");
-  app.add_option("--stability-flat-seconds", c.stability_flat_seconds, "stability: seconds of the flat episode at S_STIM 1 (0: none)")->capture_default_str();
+               "stability: also four injured episodes (40 % at 5 s, 10 s after, S 2) scored by Eq. 3.22");
+  auto* slow_end = app.add_flag("--stability-slow-end", c.stability_slow_end,
+                                "stability: the genes are the speed schedule's slow values (speed_schedule.slow.<key>), what S_STIM = s_slow runs on");
+  app.add_flag("--stability-crawl-end", c.stability_crawl_end,
+               "stability: the genes are the speed schedule's crawl values (speed_schedule.crawl.<key>), what S_STIM <= s_crawl runs on")
+      ->excludes(slow_end);
+  app.add_option("--stability-flat-seconds", c.stability_flat_seconds, "stability: seconds of the flat episode at S_STIM 2 (0: none)")->capture_default_str();
   app.add_option("--dim", c.dim, "sphere, rastrigin: dimension")->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", c.quiet, "No progress lines");
 }
@@ -136,7 +141,7 @@ void finish_options(OptimizeCommand& c) {
         {c.stability_speed, c.stability_seconds, {tools::WorldKind::kRough, c.amplitude, seed, c.stability_field_length}});
   }
   if (c.stability_flat_seconds > 0) {
-    c.stability.episodes.push_back({1.0, c.stability_flat_seconds, {}, c.stability_flat_min_speed});
+    c.stability.episodes.push_back({locomotion::kTunedWalkStimulus, c.stability_flat_seconds, {}, c.stability_flat_min_speed});
   }
   if (c.stability_injuries) c.stability.injuries = StabilityInjuries{};
   c.injury.fall_penalty = c.gait.fall_penalty;
@@ -168,7 +173,10 @@ Problem make_problem(const OptimizeCommand& c) {
   if (c.problem == "injury") return injury_problem(base, c.injury);
   if (c.problem == "sweep") return sweep_problem(base, c.sweep);
   if (c.problem == "stability")
-    return stability_problem(base, c.stability, c.stability_slow_end ? slow_end_genes(stability_genes()) : stability_genes());
+    return stability_problem(base, c.stability,
+                             c.stability_slow_end    ? slow_end_genes(stability_genes())
+                             : c.stability_crawl_end ? crawl_end_genes(stability_genes())
+                                                     : stability_genes());
   throw std::invalid_argument("unknown problem '" + c.problem + "' (gait, injury, sweep, stability, sphere, rastrigin)");
 }
 

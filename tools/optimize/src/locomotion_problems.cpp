@@ -304,7 +304,7 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
       specs.push_back(constant_episode(rough, options.guard_seconds, options.guard_speed, p));
     }
     if (options.guard_injuries) {
-      const tools::EpisodeSpec healthy = constant_episode({}, options.injury_seconds, 1.0, p);
+      const tools::EpisodeSpec healthy = constant_episode({}, options.injury_seconds, loco::kTunedWalkStimulus, p);
       specs.push_back(healthy);
       for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
         tools::EpisodeSpec spec = healthy;
@@ -401,10 +401,18 @@ std::vector<KeyGene> stability_genes() {
   };
 }
 
-std::vector<KeyGene> slow_end_genes(std::vector<KeyGene> genes) {
+std::vector<KeyGene> scheduled_end_genes(std::vector<KeyGene> genes, const std::string& prefix) {
   for (KeyGene& g : genes)
-    for (std::string& key : g.keys) key = "speed_schedule.slow." + key;
+    for (std::string& key : g.keys) key = prefix + key;
   return genes;
+}
+
+std::vector<KeyGene> slow_end_genes(std::vector<KeyGene> genes) {
+  return scheduled_end_genes(std::move(genes), "speed_schedule.slow.");
+}
+
+std::vector<KeyGene> crawl_end_genes(std::vector<KeyGene> genes) {
+  return scheduled_end_genes(std::move(genes), "speed_schedule.crawl.");
 }
 
 Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,

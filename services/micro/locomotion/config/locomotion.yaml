@@ -7,7 +7,7 @@ rhythm:
   tau: 1.2
   T: 1.0
   b: 1.5
-  tau_f: 12.0
+  tau_f: 6.0
   literal_v_term: false
   alpha0: [3.45, 3.45, 3.45, 3.45]
   w_rg: [0.0, 1.8, 0.0, 0.6, 1.8, 0.0, 0.6, 0.0, 0.6, 0.0, 0.0, 1.8, 0.0, 0.6, 1.8, 0.0]
@@ -16,14 +16,14 @@ rhythm:
   w_ns: [0.12104893406966669, -1.911010547533093, 1.0290207929174975, -0.05217641819810709, -0.9394182378288838, -0.7478702494082818, -2.359864474187197, 0.5857848024269439, 1.4603820581530669, 0.31431724302599207, -1.5755481987119777, 2.7876487285526874, 0.5885245843019666, -0.18218605054097314, -0.24635177715419854, 1.8693056186026054]
   nociceptor_form: "additive"
   mu_hl: 1.676
-  lambda_hl: 1.355855166104111
+  lambda_hl: 0.6779275830520555
   eta_hl: 6.489900510932411
   mu_fl: 0.501
-  lambda_fl: 0.5982099529859245
+  lambda_fl: 0.29910497649296225
   eta_fl: 5.88852650315491
-  nociceptor_lambda_hl: 1.4679261580485343
+  nociceptor_lambda_hl: 0.7339630790242672
   nociceptor_eta_hl: 5.127266243704505
-  nociceptor_lambda_fl: 5.679887336162264
+  nociceptor_lambda_fl: 2.839943668081132
   nociceptor_eta_fl: 0.2869070587612056
   theta: 0.1
   gamma_ref: 0.2
@@ -174,12 +174,15 @@ load_filter_time: 0.0091133
 reference_stiffness: 0.0
 goal_stiffness: 15.2926
 goal_damping: 0.00355483
-# Speed scheduling (README reading 16): at S_STIM <= s_slow the slow values below hold (those of
-# optimized/stability_ssga_seed13.yaml, slow walking on rough ground), at S_STIM >= s_base the
-# keys above, linearly between; s_base 0 turns the schedule off.
+# Speed scheduling (README readings 16, 18): at S_STIM <= s_crawl the crawl values below hold
+# (optimized/crawl_ssga_seed62.yaml, slow walking at a 2 s stride), at s_slow the slow values
+# (optimized/stability_ssga_seed13.yaml, slow walking on rough ground), at S_STIM >= s_base the
+# keys above, piecewise linearly between; s_base 0 turns the schedule off, s_crawl 0 the crawl
+# knot.
 speed_schedule:
-  s_slow: 0.5
-  s_base: 1.0
+  s_crawl: 0.5
+  s_slow: 1.0
+  s_base: 2.0
   slow:
     pattern:
       spikes_per_unit: 19.663579608272467
@@ -225,5 +228,52 @@ speed_schedule:
     load_filter_time: 0.04867667860747865
     goal_stiffness: 16.702078530579467
     goal_damping: 0.29586177004543757
+    turn_kp: 0.3
+    turn_ki: 0.6
+  crawl:
+    pattern:
+      spikes_per_unit: 30.12440531424003
+    reflex:
+      hind:
+        g_bfa_f: 3.1744082165638376
+        c_bfp_st: 0.020582560015156348
+        g_bfp_f_st: 0.6079374355476347
+        g_va_f: 1.1004020262863037
+        g_va_fplus: 0.7219249640053699
+        g_ip_y: 0.6062458599318952
+        g_va_y: 0.38572295184280847
+        c_va: 0.41562745718853
+        g_bfp_y: 0.918697897003837
+      fore:
+        g_sf_f: 2.432312206662318
+        g_sf_fa: 2.853738716287873
+        c_ee: 0.27076791740980055
+        g_ee_y: 0.2870108347610795
+        g_ef_y: 0.08624575457049206
+    muscles:
+      hind:
+        ip:
+          l_opt: 0.07899107805512354
+        bfa:
+          l_opt: 0.07899107805512354
+        bfp:
+          l_opt: 0.07899107805512354
+          r_knee: 0.01866774349443922
+        va:
+          l_opt: 0.07899107805512354
+      fore:
+        sf:
+          l_opt: 0.05537775504796141
+        se:
+          l_opt: 0.05537775504796141
+        ee:
+          l_opt: 0.05537775504796141
+        ef:
+          l_opt: 0.05537775504796141
+    max_swing_time: 0.4575392415649875
+    load_share: 0.25328322364225836
+    load_filter_time: 0.009115655286428322
+    goal_stiffness: 12.261253509002731
+    goal_damping: 0.2860999877384872
     turn_kp: 0.3
     turn_ki: 0.6

@@ -3,5 +3,5 @@
 # key keeps its default (README); any key of config/locomotion.yaml may be added here.
 default_walking_provision:
   enabled: true
-  speed_stimulus: 1.0
+  speed_stimulus: 2.0
   turning_rate: 0.0

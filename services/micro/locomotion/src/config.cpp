@@ -140,13 +140,19 @@ void visit(LocomotionParams& p, Visitor&& v) {
   v.scalar("goal_damping", p.goal_damping, Range::at_least(0), "N m s/rad",
            "posture mode: viscous term, q_goal = q_ref + (tau - goal_damping qdot) / goal_stiffness");
   SpeedSchedule& sch = p.speed_schedule;
+  v.scalar("speed_schedule.s_crawl", sch.s_crawl, Range::at_least(0), "",
+           "S_STIM at and below which the crawl values hold, linear up to s_slow (0: no crawl knot)");
   v.scalar("speed_schedule.s_slow", sch.s_slow, Range::at_least(0), "",
-           "S_STIM at and below which the slow values hold");
+           "S_STIM at which the slow values hold (and below it without a crawl knot)");
   v.scalar("speed_schedule.s_base", sch.s_base, Range::at_least(0), "",
            "S_STIM at and above which the base values hold, linear between (0: no schedule)");
   for (ScheduledValue& value : sch.values) {
     v.scalar("speed_schedule.slow." + value.key, value.slow, Range::any(), "",
-             "value at S_STIM <= s_slow (the base: the key itself)");
+             "value at S_STIM = s_slow (the base: the key itself)");
+  }
+  for (ScheduledValue& value : sch.values) {
+    v.scalar("speed_schedule.crawl." + value.key, value.crawl, Range::any(), "",
+             "value at S_STIM <= s_crawl");
   }
 }
 

@@ -34,6 +34,10 @@ void validate_schedule(const LocomotionParams& p) {
     throw std::invalid_argument("locomotion: speed_schedule.s_slow: " + std::to_string(sch.s_slow) +
                                 " (expected >= 0)");
   }
+  if (!std::isfinite(sch.s_crawl) || sch.s_crawl < 0 || (sch.s_crawl > 0 && sch.s_crawl >= sch.s_slow)) {
+    throw std::invalid_argument("locomotion: speed_schedule.s_crawl: " + std::to_string(sch.s_crawl) +
+                                " (expected < s_slow " + std::to_string(sch.s_slow) + ", or 0: off)");
+  }
   if (!std::isfinite(sch.s_base) || (sch.s_base != 0 && sch.s_base <= sch.s_slow)) {
     throw std::invalid_argument("locomotion: speed_schedule.s_base: " + std::to_string(sch.s_base) +
                                 " (expected > s_slow " + std::to_string(sch.s_slow) + ", or 0: off)");
@@ -47,6 +51,9 @@ void validate_schedule(const LocomotionParams& p) {
     if (!std::isfinite(v.slow)) {
       throw std::invalid_argument("locomotion: speed_schedule.slow." + v.key + ": not finite");
     }
+    if (!std::isfinite(v.crawl)) {
+      throw std::invalid_argument("locomotion: speed_schedule.crawl." + v.key + ": not finite");
+    }
     for (std::size_t j = 0; j < k; ++j) {
       if (sch.values[j].key == v.key) {
         throw std::invalid_argument("locomotion: speed_schedule: " + v.key + " listed twice");
@@ -59,54 +66,68 @@ void validate_schedule(const LocomotionParams& p) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("speed_schedule, slow end: ") + e.what());
   }
+  if (sch.s_crawl == 0) return;
+  try {
+    validate(crawl_end(p));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("speed_schedule, crawl end: ") + e.what());
+  }
+}
+
+LocomotionParams scheduled_end(const LocomotionParams& params, double ScheduledValue::*end) {
+  LocomotionParams p = params;
+  p.speed_schedule.s_base = 0;
+  p.speed_schedule.values.clear();
+  for (const ScheduledValue& v : params.speed_schedule.values) {
+    if (double* x = scalar_field(p, v.key)) *x = v.*end;
+  }
+  return p;
 }
 
 }  // namespace
 
 std::vector<ScheduledValue> default_slow_values() {
   return {
-      {"pattern.spikes_per_unit", 19.663579608272467},
-      {"reflex.hind.g_bfa_f", 1.8142239396291069},
-      {"reflex.hind.c_bfp_st", 0.8567003281981848},
-      {"reflex.hind.g_bfp_f_st", 0.38540771394168094},
-      {"reflex.hind.g_va_f", 1.0467983042876208},
-      {"reflex.hind.g_va_fplus", 1.7595668417445016},
-      {"reflex.hind.g_ip_y", 0.19260193612442103},
-      {"reflex.hind.g_va_y", 1.4947164801701804},
-      {"reflex.hind.c_va", 0.3439340251933561},
-      {"reflex.hind.g_bfp_y", 0.3095936058389093},
-      {"reflex.fore.g_sf_f", 1.6567478372108062},
-      {"reflex.fore.g_sf_fa", 3.7074087132695754},
-      {"reflex.fore.c_ee", 0.3508275177363215},
-      {"reflex.fore.g_ee_y", 0.4275269549370386},
-      {"reflex.fore.g_ef_y", 0.24621816733946897},
-      {"muscles.hind.ip.l_opt", 0.07531338834904913},
-      {"muscles.hind.bfa.l_opt", 0.07531338834904913},
-      {"muscles.hind.bfp.l_opt", 0.07531338834904913},
-      {"muscles.hind.va.l_opt", 0.07531338834904913},
-      {"muscles.hind.bfp.r_knee", 0.018469333557362955},
-      {"muscles.fore.sf.l_opt", 0.04958215877895168},
-      {"muscles.fore.se.l_opt", 0.04958215877895168},
-      {"muscles.fore.ee.l_opt", 0.04958215877895168},
-      {"muscles.fore.ef.l_opt", 0.04958215877895168},
-      {"max_swing_time", 0.44652471981044656},
-      {"load_share", 0.48927597823305197},
-      {"load_filter_time", 0.04867667860747865},
-      {"goal_stiffness", 16.702078530579467},
-      {"goal_damping", 0.29586177004543757},
-      {"turn_kp", 0.3},
-      {"turn_ki", 0.6},
+      {"pattern.spikes_per_unit", 19.663579608272467, 30.12440531424003},
+      {"reflex.hind.g_bfa_f", 1.8142239396291069, 3.1744082165638376},
+      {"reflex.hind.c_bfp_st", 0.8567003281981848, 0.020582560015156348},
+      {"reflex.hind.g_bfp_f_st", 0.38540771394168094, 0.6079374355476347},
+      {"reflex.hind.g_va_f", 1.0467983042876208, 1.1004020262863037},
+      {"reflex.hind.g_va_fplus", 1.7595668417445016, 0.7219249640053699},
+      {"reflex.hind.g_ip_y", 0.19260193612442103, 0.6062458599318952},
+      {"reflex.hind.g_va_y", 1.4947164801701804, 0.38572295184280847},
+      {"reflex.hind.c_va", 0.3439340251933561, 0.41562745718853},
+      {"reflex.hind.g_bfp_y", 0.3095936058389093, 0.918697897003837},
+      {"reflex.fore.g_sf_f", 1.6567478372108062, 2.432312206662318},
+      {"reflex.fore.g_sf_fa", 3.7074087132695754, 2.853738716287873},
+      {"reflex.fore.c_ee", 0.3508275177363215, 0.27076791740980055},
+      {"reflex.fore.g_ee_y", 0.4275269549370386, 0.2870108347610795},
+      {"reflex.fore.g_ef_y", 0.24621816733946897, 0.08624575457049206},
+      {"muscles.hind.ip.l_opt", 0.07531338834904913, 0.07899107805512354},
+      {"muscles.hind.bfa.l_opt", 0.07531338834904913, 0.07899107805512354},
+      {"muscles.hind.bfp.l_opt", 0.07531338834904913, 0.07899107805512354},
+      {"muscles.hind.va.l_opt", 0.07531338834904913, 0.07899107805512354},
+      {"muscles.hind.bfp.r_knee", 0.018469333557362955, 0.01866774349443922},
+      {"muscles.fore.sf.l_opt", 0.04958215877895168, 0.05537775504796141},
+      {"muscles.fore.se.l_opt", 0.04958215877895168, 0.05537775504796141},
+      {"muscles.fore.ee.l_opt", 0.04958215877895168, 0.05537775504796141},
+      {"muscles.fore.ef.l_opt", 0.04958215877895168, 0.05537775504796141},
+      {"max_swing_time", 0.44652471981044656, 0.4575392415649875},
+      {"load_share", 0.48927597823305197, 0.25328322364225836},
+      {"load_filter_time", 0.04867667860747865, 0.009115655286428322},
+      {"goal_stiffness", 16.702078530579467, 12.261253509002731},
+      {"goal_damping", 0.29586177004543757, 0.2860999877384872},
+      {"turn_kp", 0.3, 0.3},
+      {"turn_ki", 0.6, 0.6},
   };
 }
 
 LocomotionParams slow_end(const LocomotionParams& params) {
-  LocomotionParams p = params;
-  p.speed_schedule.s_base = 0;
-  p.speed_schedule.values.clear();
-  for (const ScheduledValue& v : params.speed_schedule.values) {
-    if (double* x = scalar_field(p, v.key)) *x = v.slow;
-  }
-  return p;
+  return scheduled_end(params, &ScheduledValue::slow);
+}
+
+LocomotionParams crawl_end(const LocomotionParams& params) {
+  return scheduled_end(params, &ScheduledValue::crawl);
 }
 
 void validate(const LocomotionParams& p) {
@@ -198,11 +219,14 @@ LocomotionModel make_locomotion_model(const robot::RobotDescription& robot,
   for (const auto& link : robot.links()) mass += link.inertial.mass;
   m.body_weight = params.body_weight > 0 ? params.body_weight : mass * 9.81;
   if (params.speed_schedule.s_base > 0) {
+    const bool crawl = params.speed_schedule.s_crawl > 0;
     LocomotionParams base = params;
     for (const ScheduledValue& v : params.speed_schedule.values) {
       double* x = scalar_field(base, v.key);
-      if (*x == v.slow) continue;
-      m.scheduled.push_back({reinterpret_cast<char*>(x) - reinterpret_cast<char*>(&base), v.slow, *x});
+      const double at_crawl = crawl ? v.crawl : v.slow;
+      if (*x == v.slow && at_crawl == v.slow) continue;
+      m.scheduled.push_back(
+          {reinterpret_cast<char*>(x) - reinterpret_cast<char*>(&base), at_crawl, v.slow, *x});
     }
   }
   return m;
@@ -301,8 +325,16 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
   assert(check_inputs(m, in).ok());
   if (!m.scheduled.empty()) {
     const SpeedSchedule& sch = m.params.speed_schedule;
-    s.base_weight = std::clamp((in.speed_stimulus - sch.s_slow) / (sch.s_base - sch.s_slow), 0.0, 1.0);
-    for (const auto& f : m.scheduled) field_at(s.params, f.offset) = f.slow + s.base_weight * (f.base - f.slow);
+    const double speed = in.speed_stimulus;
+    s.base_weight = std::clamp((speed - sch.s_slow) / (sch.s_base - sch.s_slow), 0.0, 1.0);
+    s.slow_weight =
+        sch.s_crawl > 0 ? std::clamp((speed - sch.s_crawl) / (sch.s_slow - sch.s_crawl), 0.0, 1.0) : 1.0;
+    // Exactly the slow values at s_slow, so that the slow walk does not depend on the crawl knot.
+    for (const auto& f : m.scheduled) {
+      field_at(s.params, f.offset) = s.base_weight > 0   ? f.slow + s.base_weight * (f.base - f.slow)
+                                     : s.slow_weight < 1 ? f.crawl + s.slow_weight * (f.slow - f.crawl)
+                                                         : f.slow;
+    }
   }
   const LocomotionParams& p = s.params;
   const double dt = p.rhythm.dt;

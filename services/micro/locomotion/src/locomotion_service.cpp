@@ -52,8 +52,8 @@ class LocomotionService : public node::Node {
     declare_locomotion_params(s);
     s.add_bool("default_walking_provision.enabled", false,
                "Walk without a behaviour node: use this provision while none is in effect");
-    s.add_double("default_walking_provision.speed_stimulus", 1.0, Range::closed(0, 10), "",
-                 "S_STIM of the default provision (1: the tuned walk, README)");
+    s.add_double("default_walking_provision.speed_stimulus", kTunedWalkStimulus, Range::closed(0, 10), "",
+                 "S_STIM of the default provision (2: the tuned walk, 1: the slow walk, README)");
     s.add_double("default_walking_provision.turning_rate", 0.0, Range::closed(-5, 5), "rad/s",
                  "Turning rate of the default provision");
     s.add_double("max_turning_rate", 0.5, Range::closed(0.01, 10), "rad/s",

@@ -69,7 +69,7 @@ LocomotionInputs standing_inputs(const LocomotionModel& m, double speed) {
 TEST(LocomotionController, StepsProduceFiniteTargetsWithinLimits) {
   const LocomotionModel m = make_locomotion_model(robot_description(), LocomotionParams{});
   LocomotionState s = make_locomotion_state(m);
-  LocomotionInputs in = standing_inputs(m, 1.0);
+  LocomotionInputs in = standing_inputs(m, kTunedWalkStimulus);
   ASSERT_TRUE(check_inputs(m, in).ok());
   int swings = 0;
   for (int k = 0; k < 1000; ++k) {
@@ -95,7 +95,7 @@ TEST(LocomotionController, SwingFlexesTheHindHip) {
   // (protraction) at some point of the swing.
   const LocomotionModel m = make_locomotion_model(robot_description(), LocomotionParams{});
   LocomotionState s = make_locomotion_state(m);
-  LocomotionInputs in = standing_inputs(m, 1.0);
+  LocomotionInputs in = standing_inputs(m, kTunedWalkStimulus);
   double min_torque = 0;
   double max_ip = 0;
   for (int k = 0; k < 600; ++k) {
@@ -121,7 +121,7 @@ TEST(LocomotionController, TouchdownBeforeThePfBurstDoesNotEndTheSwing) {
     p.swing_release = release;
     const LocomotionModel m = make_locomotion_model(robot_description(), p);
     LocomotionState s = make_locomotion_state(m);
-    LocomotionInputs in = standing_inputs(m, 1.0);
+    LocomotionInputs in = standing_inputs(m, kTunedWalkStimulus);
     int ticks = 0;
     bool started = false;
     for (int k = 0; k < 600; ++k) {
@@ -148,7 +148,7 @@ TEST(LocomotionController, PostureGoalIsMuscleTorqueOverGoalStiffness) {
   p.goal_stiffness = 5.0;
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
   LocomotionState s = make_locomotion_state(m);
-  LocomotionInputs in = standing_inputs(m, 1.0);
+  LocomotionInputs in = standing_inputs(m, kTunedWalkStimulus);
   in.joint_position[static_cast<std::size_t>(m.legs[kLf].knee)] += 0.2;  // ignored by posture mode
   for (int k = 0; k < 50; ++k) step_locomotion(m, s, in);
   for (const auto j : {m.legs[kLf].hip_y, m.legs[kLf].knee, m.legs[kRh].hip_y, m.legs[kRh].knee}) {
@@ -208,7 +208,7 @@ TEST(LocomotionController, GoalDampingOpposesJointVelocityInPostureMode) {
 
 TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   LocomotionParams p;
-  p.speed_schedule = {0.5, 1.0, {{"goal_damping", 0.3}, {"reflex.hind.g_va_f", 1.0}, {"load_share", 0.5}}};
+  p.speed_schedule = {0.0, 0.5, 1.0, {{"goal_damping", 0.3}, {"reflex.hind.g_va_f", 1.0}, {"load_share", 0.5}}};
   p.goal_damping = 0.1;
   p.reflex.hind.g_va_f = 4.0;
   p.load_share = 0.25;
@@ -235,6 +235,39 @@ TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   EXPECT_DOUBLE_EQ(base.reflex.hind.g_va_f, 4.0);
   EXPECT_NEAR(s.legs[kLh].force, 1.0, 1e-12);
   EXPECT_EQ(base.goal_stiffness, p.goal_stiffness);  // unscheduled keys stay
+}
+
+TEST(LocomotionController, SpeedScheduleCrawlKnotBlendsIntoTheSlowValuesBelowSSlow) {
+  LocomotionParams p;
+  p.speed_schedule = {0.5, 1.0, 2.0, {{"goal_damping", 0.3, 0.5}, {"turn_kp", 0.2, 0.2}}};
+  p.goal_damping = 0.1;
+  p.turn_kp = 0.6;
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  ASSERT_EQ(m.scheduled.size(), 2u);
+  LocomotionState s = make_locomotion_state(m);
+  const auto at = [&](double speed) {
+    step_locomotion(m, s, standing_inputs(m, speed));
+    return s.params;
+  };
+  EXPECT_DOUBLE_EQ(at(0.25).goal_damping, 0.5);
+  EXPECT_DOUBLE_EQ(s.slow_weight, 0.0);
+  EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.2);
+  EXPECT_DOUBLE_EQ(at(0.75).goal_damping, 0.4);
+  EXPECT_DOUBLE_EQ(s.slow_weight, 0.5);
+  EXPECT_DOUBLE_EQ(s.base_weight, 0.0);
+  EXPECT_DOUBLE_EQ(at(1.0).goal_damping, 0.3);
+  EXPECT_DOUBLE_EQ(at(1.5).goal_damping, 0.2);
+  EXPECT_DOUBLE_EQ(s.base_weight, 0.5);
+  EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.4);
+  EXPECT_DOUBLE_EQ(at(3.0).goal_damping, 0.1);
+  EXPECT_EQ(crawl_end(p).goal_damping, 0.5);
+  EXPECT_EQ(slow_end(p).goal_damping, 0.3);
+
+  p.speed_schedule.s_crawl = 0;  // no crawl knot: the slow values hold below s_slow
+  const LocomotionModel off = make_locomotion_model(robot_description(), p);
+  LocomotionState t = make_locomotion_state(off);
+  step_locomotion(off, t, standing_inputs(off, 0.25));
+  EXPECT_DOUBLE_EQ(t.params.goal_damping, 0.3);
 }
 
 TEST(LocomotionController, SpeedScheduleOffKeepsTheBaseAtEverySpeed) {
@@ -270,6 +303,18 @@ TEST(LocomotionController, SpeedScheduleRejectsBadEntriesByName) {
   p = LocomotionParams{};
   p.speed_schedule.values = {{"goal_stiffness", -2.0}};
   EXPECT_NE(message(p).find("slow end: locomotion: goal_stiffness"), std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.values = {{"goal_stiffness", 2.0, -2.0}};
+  EXPECT_NE(message(p).find("crawl end: locomotion: goal_stiffness"), std::string::npos) << message(p);
+  p.speed_schedule.s_crawl = 0;  // the crawl values are not used
+  EXPECT_EQ(message(p), "accepted");
+  p = LocomotionParams{};
+  p.speed_schedule.s_crawl = p.speed_schedule.s_slow;
+  EXPECT_NE(message(p).find("speed_schedule.s_crawl"), std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.values[0].crawl = std::nan("");
+  EXPECT_NE(message(p).find("speed_schedule.crawl." + p.speed_schedule.values[0].key + ": not finite"),
+            std::string::npos) << message(p);
 }
 
 TEST(LocomotionController, StepDoesNotAllocate) {
@@ -384,21 +429,25 @@ TEST(LocomotionConfig, ShippedFileEqualsTheDefaults) {
 
 TEST(LocomotionConfig, SpeedScheduleReadsSlowValuesAndRejectsUnscheduledKeys) {
   const LocomotionParams p = locomotion_params_from_string(
-      "speed_schedule:\n  s_slow: 0.25\n  slow:\n    goal_damping: 0.125\n", "s.yaml");
-  EXPECT_EQ(p.speed_schedule.s_slow, 0.25);
+      "speed_schedule:\n  s_crawl: 0.25\n  s_slow: 0.75\n  slow:\n    goal_damping: 0.125\n"
+      "  crawl:\n    goal_damping: 0.0625\n", "s.yaml");
+  EXPECT_EQ(p.speed_schedule.s_crawl, 0.25);
+  EXPECT_EQ(p.speed_schedule.s_slow, 0.75);
   bool found = false;
   for (const auto& v : p.speed_schedule.values) {
     if (v.key == "goal_damping") {
       found = true;
       EXPECT_EQ(v.slow, 0.125);
+      EXPECT_EQ(v.crawl, 0.0625);
     }
   }
   EXPECT_TRUE(found);
   EXPECT_EQ(slow_end(p).goal_damping, 0.125);
+  EXPECT_EQ(crawl_end(p).goal_damping, 0.0625);
   EXPECT_THROW(locomotion_params_from_string("speed_schedule:\n  slow:\n    rhythm:\n      tau: 2.0\n", "s.yaml"),
                node::ConfigError);
   try {
-    locomotion_params_from_string("speed_schedule:\n  s_slow: 1.5\n", "s.yaml");
+    locomotion_params_from_string("speed_schedule:\n  s_slow: 2.5\n", "s.yaml");
     ADD_FAILURE() << "accepted s_slow above s_base";
   } catch (const node::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("speed_schedule.s_base"), std::string::npos) << e.what();

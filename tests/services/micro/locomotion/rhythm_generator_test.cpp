@@ -22,8 +22,9 @@ double pair_frequency(RhythmParams p, double a, double speed = 1.0) {
   double prev = s.x[0] - s.x[1];
   double first = -1, last = -1;
   int crossings = 0;
-  // The same span of neuron time at every speed.
-  const int ticks = static_cast<int>(24000 / std::min(speed, 1.0));
+  // The same span of neuron time at every speed (1440 at τ_f 6 /s): the pair settles slowly, so
+  // a shorter window would read another frequency.
+  const int ticks = static_cast<int>(48000 / speed);
   for (int k = 0; k < ticks; ++k) {
     step_rhythm(p, s, in);
     const double d = s.x[0] - s.x[1];

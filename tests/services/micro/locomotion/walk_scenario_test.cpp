@@ -60,19 +60,19 @@ void expect_walk(const EpisodeResult& e) {
 }  // namespace
 
 TEST(WalkScenario, WalksFifteenSecondsOnFlatGroundFasterThanTenCentimetresPerSecond) {
-  expect_walk(walk(felis::tools::WorldKind::kFlat, 15.0, 1.0));
+  expect_walk(walk(felis::tools::WorldKind::kFlat, 15.0, felis::locomotion::kTunedWalkStimulus));
 }
 
 TEST(WalkScenario, WalksFifteenSecondsOnTwoCentimetreRoughTerrainWithoutFalling) {
-  expect_walk(walk(felis::tools::WorldKind::kRough, 15.0, 1.0));
+  expect_walk(walk(felis::tools::WorldKind::kRough, 15.0, felis::locomotion::kTunedWalkStimulus));
 }
 
 class SlowWalk : public ::testing::TestWithParam<std::uint64_t> {};
 
-// S_STIM 0.5 is the slow end of the defaults' speed schedule (README reading 16); terrain seeds
-// 2 and 6 were not among those it was tuned on. The note gives the 240 s / 10-seed runs.
-TEST_P(SlowWalk, WalksSixtySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain) {
-  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 60.0, 0.5, GetParam());
+// S_STIM 1 is the slow knot of the defaults' speed schedule (README reading 16); terrain seeds
+// 2 and 6 were not among those it was tuned on.
+TEST_P(SlowWalk, WalksSixtySecondsAtTheSlowKnotOnTwoCentimetreRoughTerrain) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 60.0, 1.0, GetParam());
   spec.world.length = 30.0;
   const EpisodeResult e = felis::tools::run_episode(spec);
   EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
@@ -82,10 +82,26 @@ TEST_P(SlowWalk, WalksSixtySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain
 
 INSTANTIATE_TEST_SUITE_P(TerrainSeeds, SlowWalk, ::testing::Values(2u, 6u));
 
-// Through the schedule's blend (S_STIM 0.5 -> 1) and out of it, on rough ground.
-TEST(SpeedSchedule, WalksThroughTheBlendFromSlowToBaseWithoutFalling) {
-  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 20.0, 0.3, 3);
-  spec.stimulus = {0.3, 1.0 / 20.0};  // 0.3 -> 1.3
+class Crawl : public ::testing::TestWithParam<std::uint64_t> {};
+
+// Th. 3.2.3.1's rough-terrain test: S_STIM 0.5, the crawl knot (reading 18), a 2 s stride.
+// Terrain seeds 2 and 6 were not tuned on. The note gives the 480 s / 10-seed runs.
+TEST_P(Crawl, WalksNinetySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 90.0, 0.5, GetParam());
+  spec.world.length = 30.0;
+  const EpisodeResult e = felis::tools::run_episode(spec);
+  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
+  EXPECT_GT(e.sagittal, 3.0);
+  EXPECT_LT(std::abs(e.heading_drift), 0.5);
+  EXPECT_GE(e.gait.strides.size(), 30u);
+}
+
+INSTANTIATE_TEST_SUITE_P(TerrainSeeds, Crawl, ::testing::Values(2u, 6u));
+
+// Through the schedule's two blends (S_STIM 0.5 -> 1 -> 2) and out of them, on rough ground.
+TEST(SpeedSchedule, WalksThroughTheBlendsFromCrawlToBaseWithoutFalling) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 24.0, 0.3, 3);
+  spec.stimulus = {0.3, 0.1};  // 0.3 -> 2.7
   const EpisodeResult e = felis::tools::run_episode(spec);
   EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
   EXPECT_GT(e.sagittal, 2.0);
@@ -96,7 +112,7 @@ class LegInjury : public ::testing::TestWithParam<std::size_t> {};
 // Th. 3.2.3.2: one leg weakened (servo torque limit x 0.4) with its nociceptor at 7 s.
 TEST_P(LegInjury, KeepsWalkingStraightWithAChangedGait) {
   constexpr double kSeconds = 20.0, kInjury = 7.0;
-  const EpisodeSpec healthy = walk_spec(felis::tools::WorldKind::kFlat, kSeconds, 1.0);
+  const EpisodeSpec healthy = walk_spec(felis::tools::WorldKind::kFlat, kSeconds, felis::locomotion::kTunedWalkStimulus);
   EpisodeSpec injured = healthy;
   injured.injury = felis::tools::LegInjury{GetParam(), kInjury, felis::sim::InjuryMode::kWeak, 0.4};
   felis::tools::EpisodeRunner runner;
@@ -115,8 +131,8 @@ TEST_P(LegInjury, KeepsWalkingStraightWithAChangedGait) {
 INSTANTIATE_TEST_SUITE_P(EachLeg, LegInjury, ::testing::Values(0u, 1u, 2u, 3u),
                          [](const auto& leg) { return std::string(felis::locomotion::kLegNames[leg.param]); });
 
-// Th. 3.2.3.1, Fig. 3.15: the defaults over the gait_sweep scenario (S_STIM from 0 to 2.5 over
-// 6000 steps), run as `felis sim run --motion locomotion` runs it, through the sensor models:
+// Th. 3.2.3.1, Fig. 3.15: the defaults over the gait_sweep scenario (S_STIM = time step / 1200,
+// 0 to 5 over 6000 steps), run as `felis sim run --motion locomotion` runs it, through the sensor models:
 // four or more of the thesis's gaits in its order (walk, amble, pace, symmetrical walk, trot),
 // each in a segment of at least 2 strides. Seeds 21 (the scenario's) and 25 (not tuned on).
 TEST(GaitSweep, DefaultsShowFourGaitsInTheThesisOrderThroughTheSensorModels) {

@@ -17,7 +17,7 @@ namespace felis::bench {
 struct LocomotionBenchOptions {
   bool controller = true, closed_loop = true, optimizer = true;
   int ticks = 20000;                                   // controller ticks per measurement
-  std::vector<double> speeds = {0.5, 1.0, 2.0, 4.0};   // S_STIM of the tick measurement
+  std::vector<double> speeds = {1.0, 2.0, 4.0, 8.0};   // S_STIM of the tick measurement
   double seconds = 10.0;                               // closed loop: simulated seconds per world
   std::vector<std::string> worlds = {"flat", "rough"};
   double amplitude = 0.02;                             // m, rough terrain

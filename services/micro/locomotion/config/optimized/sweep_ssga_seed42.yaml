@@ -174,6 +174,7 @@ reference_stiffness: 0.0
 goal_stiffness: 15.2926
 goal_damping: 0.00355483
 speed_schedule:
+  s_crawl: 0.0  # added after the run: these files predate the crawl knot (README reading 18)
   s_slow: 0.5
   s_base: 1.0
   slow:

@@ -162,7 +162,7 @@ struct SuccessCriteria {
 // `speed_stimulus` and grows by `ramp` per second up to `max` (Th. 3.2.3.1 sweeps
 // S_STIM = time step / 1200, i.e. 1/6 per second at its ~5 ms steps).
 struct WalkingProvision {
-  double speed_stimulus = 1.0;  // S_STIM at t = 0, >= 0
+  double speed_stimulus = 2.0;  // S_STIM at t = 0, >= 0 (2: the locomotion core's tuned walk)
   double ramp = 0;              // 1/s
   double max = 10;              // upper bound of the ramp
   double direction = 0;         // turning command in [-1, 1]

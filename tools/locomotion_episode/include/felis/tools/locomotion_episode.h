@@ -5,7 +5,7 @@
 //
 //   EpisodeSpec spec;
 //   spec.seconds = 5;
-//   spec.stimulus = StimulusSchedule::constant(1.0);          // S_STIM
+//   spec.stimulus = StimulusSchedule::constant(2.0);          // S_STIM
 //   spec.injury = LegInjury{locomotion::kLh, 1.0};             // weak lh from t = 1 s, N_lh = 1
 //   EpisodeResult r = run_episode(spec);                       // r.sagittal, r.fell, r.gait ...
 //

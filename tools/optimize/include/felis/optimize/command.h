@@ -39,7 +39,7 @@ struct OptimizeCommand {
   InjuryProblemOptions injury;
   SweepProblemOptions sweep;
   StabilityProblemOptions stability;  // episodes from the four options below
-  double stability_speed = 0.5;
+  double stability_speed = 1.0;
   double stability_seconds = 20.0;
   std::vector<std::uint64_t> stability_seeds = {1, 2};
   double stability_flat_seconds = 10.0;
@@ -47,6 +47,7 @@ struct OptimizeCommand {
   double stability_flat_min_speed = 0;
   bool stability_injuries = false;
   bool stability_slow_end = false;   // genes on speed_schedule.slow.<key>
+  bool stability_crawl_end = false;  // genes on speed_schedule.crawl.<key>
   std::string injury_mode = "weak";
   double episode_seconds = 0;        // > 0: overrides gait.episode_seconds and injury.seconds_after
   std::size_t dim = 8;               // sphere, rastrigin

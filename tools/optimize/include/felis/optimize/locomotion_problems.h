@@ -52,7 +52,7 @@ node::Params load_base_params(const std::string& path);
 double fall_term(const tools::EpisodeResult& r, double seconds, double fall_penalty);
 
 struct GaitProblemOptions {
-  std::vector<double> speeds = {0.5, 0.75, 1.0, 1.25, 1.5, 1.75};  // S_STIM per episode
+  std::vector<double> speeds = {1.0, 1.5, 2.0, 2.5, 3.0, 3.5};  // S_STIM per episode
   double episode_seconds = 5.0;  // 1000 ticks of 5 ms (Th. 3.2.2.1)
   tools::WorldSpec world;
   double distance_scale = 10.0;  // 1/m: d_i in the sigmoids of Eq. 3.21 (README)
@@ -65,7 +65,7 @@ double gait_fitness(const std::vector<tools::EpisodeResult>& results, const Gait
 Problem gait_problem(const node::Params& base, const GaitProblemOptions& options);
 
 struct InjuryProblemOptions {
-  double speed = 1.0;            // S_STIM
+  double speed = 2.0;            // S_STIM (the tuned walk)
   double injury_time = 1.0;      // s of healthy walking before the injury
   double seconds_after = 5.0;    // s after it (1000 ticks)
   sim::InjuryMode mode = sim::InjuryMode::kWeak;
@@ -96,7 +96,7 @@ double injury_fitness(const std::vector<tools::EpisodeResult>& results, const In
 Problem injury_problem(const node::Params& base, const InjuryProblemOptions& options);
 
 struct SweepProblemOptions {
-  double from = 0.5, to = 2.5;     // S_STIM ramped linearly over the episode
+  double from = 1.0, to = 5.0;     // S_STIM ramped linearly over the episode
   double seconds = 24.0;           // episode length (Th. 3.2.3.1 ramps 0..5 over 30 s)
   tools::WorldSpec world;
   std::size_t min_strides = 2;     // segments with fewer strides do not count
@@ -108,7 +108,7 @@ struct SweepProblemOptions {
   // > 0: also a guard episode of this many seconds at S_STIM guard_speed on rough ground
   // (terrain seed 1), whose fall adds fall_penalty, so the sweep does not cost slow walking.
   double guard_seconds = 0;
-  double guard_speed = 0.5;
+  double guard_speed = 1.0;
   // Ramp episodes: the first on `world`, the others on rough ground of repeat_amplitude (terrain
   // seeds 1, 2, ...); the order score is their mean, so the sequence must survive small
   // disturbances (the sensor models of `felis sim run` are one).
@@ -124,7 +124,7 @@ struct SweepProblemOptions {
   double quiet_below = 0;
   double quiet_level = 0.02;
   double quiet_penalty = 10.0;
-  // Also the walk and injury criteria (issue #5's protocol): a healthy run at S_STIM 1 for
+  // Also the walk and injury criteria (issue #5's protocol): a healthy run at S_STIM 2 for
   // injury_seconds, then each leg weakened to 40 % at 7 s. Each adds fall_penalty for a fall,
   // criterion_penalty per m/s the healthy run is below min_speed, per unit of distance share an
   // injured run keeps below min_share of the healthy distance and per rad its heading drift
@@ -150,14 +150,14 @@ double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const Swe
 Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options);
 
 struct StabilityEpisode {
-  double speed = 0.5;       // S_STIM
+  double speed = 1.0;       // S_STIM
   double seconds = 20.0;
   tools::WorldSpec world;
   double min_speed = 0;     // m/s: each m/s of forward speed below it adds speed_penalty
 };
 // Four more episodes, one leg weakened in each (as the injury problem), scored by Eq. 3.22.
 struct StabilityInjuries {
-  double speed = 1.0;
+  double speed = 2.0;
   double injury_time = 5.0;
   double seconds_after = 10.0;
   double factor = 0.4;
@@ -189,8 +189,10 @@ struct KeyGene {
 // scale, swing time limits): stability_genes() lists them with their bounds.
 std::vector<KeyGene> stability_genes();
 // The same genes on the speed schedule's slow end (speed_schedule.slow.<key>, README reading 16
-// of services/micro/locomotion): what slow walking runs on.
+// of services/micro/locomotion): what slow walking runs on; or on its crawl end
+// (speed_schedule.crawl.<key>, reading 18).
 std::vector<KeyGene> slow_end_genes(std::vector<KeyGene> genes);
+std::vector<KeyGene> crawl_end_genes(std::vector<KeyGene> genes);
 Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
                           std::vector<KeyGene> genes = stability_genes());
 

@@ -42,23 +42,33 @@ enum class ServoReference : std::uint8_t {
               // muscle torque over a virtual stiffness K_goal (goal_stiffness; 0: K)
 };
 
-// One scalar parameter (by its config key) with the value it takes at slow speed.
+// S_STIM of the tuned walk, a 0.5 s stride (README reading 18: τ_f puts the thesis's sweep 0-5 over
+// the robot's cadence range, so 2 is the walk of Th. Fig. 3.15 and 1 the slow walk).
+inline constexpr double kTunedWalkStimulus = 2.0;
+
+// One scalar parameter (by its config key) with the values it takes at slow speed and crawling.
 struct ScheduledValue {
   std::string key;
   double slow = 0;
+  double crawl = 0;
 };
 
-// Speed scheduling of the musculoskeletal layer on the descending drive S_STIM (README reading
-// 16): at S_STIM <= s_slow each listed parameter takes its `slow` value, at S_STIM >= s_base its
-// base value (the LocomotionParams field), linearly in S_STIM between. s_base 0: off.
+// Speed scheduling of the musculoskeletal layer on the descending drive S_STIM (README readings
+// 16, 18): at S_STIM <= s_crawl each listed parameter takes its `crawl` value, at s_slow its
+// `slow` value, at S_STIM >= s_base its base value (the LocomotionParams field), piecewise
+// linearly in S_STIM between. s_base 0: off; s_crawl 0: no crawl knot (the slow values hold
+// below s_slow).
 struct SpeedSchedule {
-  double s_slow = 0.5;
-  double s_base = 1.0;
+  double s_crawl = 0.5;
+  double s_slow = 1.0;
+  double s_base = 2.0;
   std::vector<ScheduledValue> values;
 };
 // The defaults' slow end: optimized/stability_ssga_seed13.yaml (10 of 10 rough seeds at S_STIM
-// 0.5) with its heading hold; its keys are the schedulable set: the scalars the stability
-// optimizer tunes and the turning-rate feedback gains.
+// 1) with its heading hold; its keys are the schedulable set: the scalars the stability
+// optimizer tunes and the turning-rate feedback gains. The crawl values (S_STIM 0.5, a 2 s stride,
+// README reading 18): `felis optimize stability --stability-crawl-end`, seeds 61 and 62
+// (optimized/crawl_ssga_seed62.yaml).
 std::vector<ScheduledValue> default_slow_values();
 
 struct LocomotionParams {
@@ -103,14 +113,16 @@ struct LocomotionParams {
   double turn_gain_injured = 0.20451447146392876;
   double turn_kp_injured = 0.23981069929774199;
   double turn_ki_injured = 0.6228602497083711;
-  SpeedSchedule speed_schedule{0.5, 1.0, default_slow_values()};
+  SpeedSchedule speed_schedule{0.5, 1.0, 2.0, default_slow_values()};
 };
 
 // The scalar field of `params` named by a config key (rhythm.tau, reflex.hind.g_va_f,
 // muscles.hind.bfp.r_knee, goal_damping, ...); nullptr if the key names no scalar.
 double* scalar_field(LocomotionParams& params, std::string_view key);
-// The parameters at S_STIM = s_slow: the base with every scheduled value put in.
+// The parameters at S_STIM = s_slow (at s_crawl): the base with every scheduled value put in,
+// the schedule off.
 LocomotionParams slow_end(const LocomotionParams& params);
+LocomotionParams crawl_end(const LocomotionParams& params);
 
 // Throws std::invalid_argument naming the offending field.
 void validate(const LocomotionParams& params);
@@ -129,10 +141,10 @@ struct LocomotionModel {
   std::vector<bool> muscle_driven;      // per joint: hip_y and knee of every leg
   double body_weight = 0;               // N
   // The speed schedule resolved to fields: byte offset of the scalar in LocomotionParams, its
-  // value at s_slow and at s_base. Only parameters whose two ends differ.
+  // value at s_crawl, s_slow and s_base. Only parameters whose values differ.
   struct ScheduledField {
     std::ptrdiff_t offset = 0;
-    double slow = 0, base = 0;
+    double crawl = 0, slow = 0, base = 0;
   };
   std::vector<ScheduledField> scheduled;
 };
@@ -196,9 +208,11 @@ struct LocomotionState {
   double turn_integral = 0;  // rad, ∫(turning_rate - yaw_rate) dt
   double direction = 0;      // the direction applied this tick (command plus turning feedback)
   // The parameters of this tick: the model's with the speed schedule applied; `base_weight`
-  // 0 at s_slow and below, 1 at s_base and above.
+  // 0 at s_slow and below, 1 at s_base and above; `slow_weight` 0 at s_crawl and below, 1 at
+  // s_slow and above (1 without a crawl knot).
   LocomotionParams params;
   double base_weight = 1;
+  double slow_weight = 1;
   LocomotionOutputs outputs;
 };
 

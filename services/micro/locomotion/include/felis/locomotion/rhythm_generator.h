@@ -31,7 +31,7 @@ struct RhythmParams {
   double tau = 1.2;        // τ, Eq. 3.15, Th. Table 3.3 (dimensionless: in S_STIM-scaled time)
   double T = 1.0;          // T, Eq. 3.16, Th. Table 3.3
   double b = 1.5;          // b, adaptation rate, Eq. 3.15, Th. Table 3.3
-  double tau_f = 12.0;     // τ_f, 1/s: converts S_STIM into the rate of neuron time (Eq. 3.15)
+  double tau_f = 6.0;      // τ_f, 1/s: converts S_STIM into the rate of neuron time (Eq. 3.15)
   // Literal Eq. 3.15 has "v_i - x_i - ..."; false drops that v_i (README: with it a Matsuoka
   // pair cannot oscillate at Table 3.3's τ, T, b).
   bool literal_v_term = false;
@@ -68,26 +68,27 @@ void validate(const RhythmParams& params);
 RhythmParams rhythm_params_from_r(const std::array<double, 23>& r, const RhythmParams& base = {});
 // The shipped default (README, "Default coupling"): r_1 = 4, (r_2..r_7) = (0, 1.8, 0.6, 0.6, 0,
 // 1.8) hand-picked, a lateral-sequence walk rhythm (lateral phase 0.25) with a 0.5 s period at
-// S_STIM = 1; no force feedback (r_8..r_15 = 0); the swing afferents r_16..r_23 from `felis
+// S_STIM = 2; no force feedback (r_8..r_15 = 0); the swing afferents r_16..r_23 from `felis
 // optimize sweep` through the sensor models (config/optimized/sweep_ssga_seed42.yaml, README).
 inline constexpr std::array<double, 23> kDefaultR = {
     4, 0, 1.8, 0.6, 0.6, 0, 1.8, 0, 0, 0, 0, 0, 0, 0, 0,
     1.0407758017894928, -1.3434737164648625, -1.8114838637392632, -1.4933005646308579,
     0.82471481060304841, 1.4285633124728356, -0.46362759776892015, 0.99082898273920372};
-// The swing afferent's G_STIM shape of the defaults (λ_HL, η_HL, λ_FL, η_FL; same run): near 0 at
-// and below S_STIM 1, rising above it (README reading 17).
-inline constexpr std::array<double, 4> kDefaultGStimShape = {1.3558551661041109, 6.4899005109324106,
-                                                             0.5982099529859245, 5.8885265031549103};
+// The swing afferent's G_STIM shape of the defaults (λ_HL, η_HL, λ_FL, η_FL; same run, its λ
+// halved for τ_f 6, reading 18): near 0 at and below S_STIM 2, rising above it (reading 17).
+inline constexpr std::array<double, 4> kDefaultGStimShape = {0.6779275830520555, 6.489900510932411,
+                                                             0.29910497649296225, 5.88852650315491};
 // The shipped w_NS (row receiver RG i, column injured leg j; legs lf, rf, lh, rh) and the
 // nociceptor term's G_STIM shape (λ_HL, η_HL, λ_FL, η_FL; reading 17): `felis optimize injury
-// --injury-criteria` on the robot's defaults, config/optimized/injury_ssga_seed25.yaml (README).
+// --injury-criteria` on the robot's defaults, config/optimized/injury_ssga_seed25.yaml (README),
+// its λ halved for τ_f 6 (reading 18).
 inline constexpr Matrix4 kDefaultWns = {{
     {0.12104893406966669, -1.911010547533093, 1.0290207929174975, -0.05217641819810709},
     {-0.9394182378288838, -0.7478702494082818, -2.359864474187197, 0.5857848024269439},
     {1.4603820581530669, 0.31431724302599207, -1.5755481987119777, 2.7876487285526874},
     {0.5885245843019666, -0.18218605054097314, -0.24635177715419854, 1.8693056186026054}}};
-inline constexpr std::array<double, 4> kDefaultNociceptorGStimShape = {1.4679261580485343, 5.127266243704505,
-                                                                       5.679887336162264, 0.2869070587612056};
+inline constexpr std::array<double, 4> kDefaultNociceptorGStimShape = {0.7339630790242672, 5.127266243704505,
+                                                                       2.839943668081132, 0.2869070587612056};
 RhythmParams default_rhythm_params();
 // The permutation of Table 3.2 for r_1 (1..6): neuron ids (0-based) of A, B, C among 1, 2, 3.
 std::array<std::size_t, 3> rg_permutation(int r1);
