@@ -109,10 +109,10 @@ struct LocomotionParams {
   double turn_integral_limit = 1.0;  // |turn_ki ∫e| at most this (anti wind-up)
   // The heading hold with a nociceptor at 1 (max_j N_j; linear between): a weak leg turns the
   // robot steadily, which the healthy gains leave as a heading error (README, "Making it walk").
-  // Defaults: config/optimized/injury_ssga_seed25.yaml.
-  double turn_gain_injured = 0.20451447146392876;
-  double turn_kp_injured = 0.23981069929774199;
-  double turn_ki_injured = 0.6228602497083711;
+  // Defaults: config/optimized/injury_ssga_seed64.yaml.
+  double turn_gain_injured = 0.053368317925248626;
+  double turn_kp_injured = 0.21803011227342195;
+  double turn_ki_injured = 0.5650484281268529;
   SpeedSchedule speed_schedule{0.5, 1.0, 2.0, default_slow_values()};
 };
 

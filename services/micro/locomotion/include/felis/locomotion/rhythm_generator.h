@@ -69,26 +69,26 @@ RhythmParams rhythm_params_from_r(const std::array<double, 23>& r, const RhythmP
 // The shipped default (README, "Default coupling"): r_1 = 4, (r_2..r_7) = (0, 1.8, 0.6, 0.6, 0,
 // 1.8) hand-picked, a lateral-sequence walk rhythm (lateral phase 0.25) with a 0.5 s period at
 // S_STIM = 2; no force feedback (r_8..r_15 = 0); the swing afferents r_16..r_23 from `felis
-// optimize sweep` through the sensor models (config/optimized/sweep_ssga_seed42.yaml, README).
+// optimize sweep` through the sensor models on the thesis's ramp (config/optimized/
+// sweep_ssga_seed63.yaml, README).
 inline constexpr std::array<double, 23> kDefaultR = {
     4, 0, 1.8, 0.6, 0.6, 0, 1.8, 0, 0, 0, 0, 0, 0, 0, 0,
-    1.0407758017894928, -1.3434737164648625, -1.8114838637392632, -1.4933005646308579,
-    0.82471481060304841, 1.4285633124728356, -0.46362759776892015, 0.99082898273920372};
-// The swing afferent's G_STIM shape of the defaults (λ_HL, η_HL, λ_FL, η_FL; same run, its λ
-// halved for τ_f 6, reading 18): near 0 at and below S_STIM 2, rising above it (reading 17).
-inline constexpr std::array<double, 4> kDefaultGStimShape = {0.6779275830520555, 6.489900510932411,
-                                                             0.29910497649296225, 5.88852650315491};
+    0.2555951899101814, -1.4339835696288605, -1.484326111059126, -1.289056875379969,
+    1.067956540517263, 1.1889713427379367, -0.216030630496013, 0.40053237519203766};
+// The swing afferent's G_STIM shape of the defaults (λ_HL, η_HL, λ_FL, η_FL; same run): near 0
+// at and below S_STIM 2, rising above it (reading 17).
+inline constexpr std::array<double, 4> kDefaultGStimShape = {0.6488512270125629, 6.530440425601987,
+                                                             0.8973574841483659, 5.969745959470518};
 // The shipped w_NS (row receiver RG i, column injured leg j; legs lf, rf, lh, rh) and the
 // nociceptor term's G_STIM shape (λ_HL, η_HL, λ_FL, η_FL; reading 17): `felis optimize injury
-// --injury-criteria` on the robot's defaults, config/optimized/injury_ssga_seed25.yaml (README),
-// its λ halved for τ_f 6 (reading 18).
+// --injury-criteria` on the robot's defaults, config/optimized/injury_ssga_seed64.yaml (README).
 inline constexpr Matrix4 kDefaultWns = {{
-    {0.12104893406966669, -1.911010547533093, 1.0290207929174975, -0.05217641819810709},
-    {-0.9394182378288838, -0.7478702494082818, -2.359864474187197, 0.5857848024269439},
-    {1.4603820581530669, 0.31431724302599207, -1.5755481987119777, 2.7876487285526874},
-    {0.5885245843019666, -0.18218605054097314, -0.24635177715419854, 1.8693056186026054}}};
-inline constexpr std::array<double, 4> kDefaultNociceptorGStimShape = {0.7339630790242672, 5.127266243704505,
-                                                                       2.839943668081132, 0.2869070587612056};
+    {-0.17321334100522792, -1.5295473018583594, 0.5428502102857724, -0.10869104978439725},
+    {-1.5549335511877294, -1.046285891431801, 0.6786368226227149, 0.1947028016064014},
+    {1.458366426470343, 0.9727235222627959, 0.0940518573879745, 2.2560039592461467},
+    {-0.9713171878576174, -0.35503087478858486, -0.8765450208958535, -1.009355026950419}}};
+inline constexpr std::array<double, 4> kDefaultNociceptorGStimShape = {0.6194023252822014, 5.473437918089637,
+                                                                       4.588553969065007, 1.0773466303432817};
 RhythmParams default_rhythm_params();
 // The permutation of Table 3.2 for r_1 (1..6): neuron ids (0-based) of A, B, C among 1, 2, 3.
 std::array<std::size_t, 3> rg_permutation(int r1);
