@@ -53,7 +53,7 @@ std::array<std::size_t, locomotion::kLegs> leg_indices(const robot::RobotDescrip
 
 // S_STIM(t) = max(0, start + ramp t).
 struct StimulusSchedule {
-  double start = 1.0;
+  double start = locomotion::kTunedWalkStimulus;
   double ramp = 0.0;  // 1/s
   static StimulusSchedule constant(double s) { return {s, 0.0}; }
   // Th. 3.2.3.1: S_STIM = time step / 1200 at the 5 ms tick, i.e. from 0 at 1/6 per second.
