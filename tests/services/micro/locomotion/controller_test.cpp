@@ -206,6 +206,12 @@ TEST(LocomotionController, GoalDampingOpposesJointVelocityInPostureMode) {
   EXPECT_NEAR(moving - still, -0.5 * 2.0 / p.goal_stiffness, 1e-9);  // -(D q̇) / K_goal
 }
 
+// The parameters the schedule gives one standing tick at this S_STIM.
+LocomotionParams params_at(const LocomotionModel& m, LocomotionState& s, double speed) {
+  step_locomotion(m, s, standing_inputs(m, speed));
+  return s.params;
+}
+
 TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   LocomotionParams p;
   p.speed_schedule = {0.0, 0.5, 1.0, {{"goal_damping", 0.3}, {"reflex.hind.g_va_f", 1.0}, {"load_share", 0.5}}};
@@ -216,10 +222,7 @@ TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
   ASSERT_EQ(m.scheduled.size(), 3u);
   LocomotionState s = make_locomotion_state(m);
-  const auto at = [&](double speed) {
-    step_locomotion(m, s, standing_inputs(m, speed));
-    return s.params;
-  };
+  const auto at = [&](double speed) { return params_at(m, s, speed); };
   const LocomotionParams slow = at(0.2);
   EXPECT_DOUBLE_EQ(s.base_weight, 0.0);
   EXPECT_DOUBLE_EQ(slow.goal_damping, 0.3);
@@ -245,10 +248,7 @@ TEST(LocomotionController, SpeedScheduleCrawlKnotBlendsIntoTheSlowValuesBelowSSl
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
   ASSERT_EQ(m.scheduled.size(), 2u);
   LocomotionState s = make_locomotion_state(m);
-  const auto at = [&](double speed) {
-    step_locomotion(m, s, standing_inputs(m, speed));
-    return s.params;
-  };
+  const auto at = [&](double speed) { return params_at(m, s, speed); };
   EXPECT_DOUBLE_EQ(at(0.25).goal_damping, 0.5);
   EXPECT_DOUBLE_EQ(s.slow_weight, 0.0);
   EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.2);

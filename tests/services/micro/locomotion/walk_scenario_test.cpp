@@ -67,17 +67,23 @@ TEST(WalkScenario, WalksFifteenSecondsOnTwoCentimetreRoughTerrainWithoutFalling)
   expect_walk(walk(felis::tools::WorldKind::kRough, 15.0, felis::locomotion::kTunedWalkStimulus));
 }
 
+// Slow walking on ±2 cm rough ground on a 30 m field: no fall, the distance, >= 30 strides.
+EpisodeResult expect_slow_walk(double speed_stimulus, double seconds, std::uint64_t seed, double min_distance) {
+  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, seconds, speed_stimulus, seed);
+  spec.world.length = 30.0;
+  const EpisodeResult e = felis::tools::run_episode(spec);
+  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
+  EXPECT_GT(e.sagittal, min_distance) << "heading drift " << e.heading_drift << " rad";
+  EXPECT_GE(e.gait.strides.size(), 30u);
+  return e;
+}
+
 class SlowWalk : public ::testing::TestWithParam<std::uint64_t> {};
 
 // S_STIM 1 is the slow knot of the defaults' speed schedule (README reading 16); terrain seeds
 // 2 and 6 were not among those it was tuned on.
 TEST_P(SlowWalk, WalksSixtySecondsAtTheSlowKnotOnTwoCentimetreRoughTerrain) {
-  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 60.0, 1.0, GetParam());
-  spec.world.length = 30.0;
-  const EpisodeResult e = felis::tools::run_episode(spec);
-  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
-  EXPECT_GT(e.sagittal, 4.0);
-  EXPECT_GE(e.gait.strides.size(), 30u);
+  expect_slow_walk(1.0, 60.0, GetParam(), 4.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(TerrainSeeds, SlowWalk, ::testing::Values(2u, 6u));
@@ -85,15 +91,10 @@ INSTANTIATE_TEST_SUITE_P(TerrainSeeds, SlowWalk, ::testing::Values(2u, 6u));
 class Crawl : public ::testing::TestWithParam<std::uint64_t> {};
 
 // Th. 3.2.3.1's rough-terrain test: S_STIM 0.5, the crawl knot (reading 18), a 2 s stride.
-// Terrain seeds 2 and 6 were not tuned on. The note gives the 480 s / 10-seed runs.
+// Terrain seeds 2 and 6 were not tuned on. The note gives the 900 s / 10-seed runs.
 TEST_P(Crawl, WalksNinetySecondsAtHalfSpeedStimulusOnTwoCentimetreRoughTerrain) {
-  EpisodeSpec spec = walk_spec(felis::tools::WorldKind::kRough, 90.0, 0.5, GetParam());
-  spec.world.length = 30.0;
-  const EpisodeResult e = felis::tools::run_episode(spec);
-  EXPECT_FALSE(e.fell) << "fell at " << e.fell_at << " s";
-  EXPECT_GT(e.sagittal, 2.5) << "heading drift " << e.heading_drift << " rad";
+  const EpisodeResult e = expect_slow_walk(0.5, 90.0, GetParam(), 2.5);
   EXPECT_LT(std::abs(e.heading_drift), 1.0);  // the path bends, but the robot gets on
-  EXPECT_GE(e.gait.strides.size(), 30u) << e.gait.strides.size();
 }
 
 INSTANTIATE_TEST_SUITE_P(TerrainSeeds, Crawl, ::testing::Values(2u, 6u));
