@@ -180,6 +180,24 @@ TEST(SweepFitness, CountsTheLongestRunOfTheThesisGaitOrderAmongLongEnoughSegment
   EXPECT_GT(opt::sweep_fitness({fallen}, o), opt::sweep_fitness({bad}, o));
 }
 
+TEST(SweepFitness, RequiredOrderLeavesOutOnlyTheSymmetricalWalk) {
+  using L = felis::gait::GaitLabel;
+  const auto without_amble = segments({{L::kWalk, 5}, {L::kPace, 5}, {L::kSymmetricalWalk, 5}, {L::kTrot, 5}});
+  const auto without_symmetrical = segments({{L::kWalk, 5}, {L::kAmble, 5}, {L::kPace, 5}, {L::kTrot, 5}});
+  EXPECT_EQ(opt::gait_order_score(without_amble, 2), 4u);
+  EXPECT_EQ(opt::required_gait_order_score(without_amble, 2), 3u);
+  EXPECT_EQ(opt::gait_order_score(without_symmetrical, 2), 4u);
+  EXPECT_EQ(opt::required_gait_order_score(without_symmetrical, 2), 4u);
+  opt::SweepProblemOptions o;
+  EpisodeResult a, b;
+  a.gait = without_amble;
+  b.gait = without_symmetrical;
+  a.time = b.time = o.seconds;
+  EXPECT_EQ(opt::sweep_fitness({a}, o), opt::sweep_fitness({b}, o));
+  o.require_four = true;
+  EXPECT_LT(opt::sweep_fitness({b}, o), opt::sweep_fitness({a}, o));
+}
+
 TEST(SweepProblem, GenomeIsTableThreeTwoPlusTheGStimShapeAndItsFileLoadsBack) {
   const opt::Problem p = opt::sweep_problem(opt::load_base_params(""), opt::SweepProblemOptions{});
   ASSERT_EQ(p.genome.size(), 27u);

@@ -97,6 +97,8 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
   app.add_option("--sweep-scenario", c.sweep.scenario,
                  "sweep: score this scenario file through the sensor models (felis sim run) instead of the episode ramp; --sweep-repeats seeds")
       ->check(CLI::ExistingFile);
+  app.add_flag("--sweep-require-four", c.sweep.require_four,
+               "sweep: also score the longest run in order of walk, amble, pace, trot (the symmetrical walk optional)");
   app.add_flag("--sweep-guard-injuries", c.sweep.guard_injuries,
                "sweep: also a healthy 30 s walk at S_STIM 2 (>= 0.25 m/s) and each leg weakened to 40 % at 7 s (>= 60 % of its distance, heading within 0.2 rad)");
   app.add_option("--sweep-quiet-below", c.sweep.quiet_below,

@@ -179,19 +179,33 @@ Problem gait_problem(const node::Params& base, const GaitProblemOptions& options
 
 // --- sweep (Th. 3.2.3.1, Fig. 3.15) -----------------------------------------------------------
 
-std::size_t gait_order_score(const gait::GaitAnalysis& g, std::size_t min_strides) {
-  static constexpr gait::GaitLabel kOrder[] = {gait::GaitLabel::kWalk, gait::GaitLabel::kAmble, gait::GaitLabel::kPace,
-                                               gait::GaitLabel::kSymmetricalWalk, gait::GaitLabel::kTrot};
-  constexpr std::size_t n = std::size(kOrder);
-  // Longest common subsequence of the labels with kOrder (each target gait counted once).
+namespace {
+
+// Longest common subsequence of the segment labels with `order` (each target gait counted once).
+template <std::size_t n>
+std::size_t longest_in_order(const gait::GaitAnalysis& g, std::size_t min_strides,
+                             const std::array<gait::GaitLabel, n>& order) {
   std::array<std::size_t, n + 1> best{};
   for (const auto& seg : g.segments) {
     if (seg.strides < min_strides) continue;
     for (std::size_t k = n; k >= 1; --k)
-      if (kOrder[k - 1] == seg.label) best[k] = std::max(best[k], best[k - 1] + 1);
+      if (order[k - 1] == seg.label) best[k] = std::max(best[k], best[k - 1] + 1);
     for (std::size_t k = 1; k <= n; ++k) best[k] = std::max(best[k], best[k - 1]);
   }
   return best[n];
+}
+
+}  // namespace
+
+std::size_t gait_order_score(const gait::GaitAnalysis& g, std::size_t min_strides) {
+  using gait::GaitLabel;
+  return longest_in_order<5>(g, min_strides, {GaitLabel::kWalk, GaitLabel::kAmble, GaitLabel::kPace,
+                                              GaitLabel::kSymmetricalWalk, GaitLabel::kTrot});
+}
+
+std::size_t required_gait_order_score(const gait::GaitAnalysis& g, std::size_t min_strides) {
+  using gait::GaitLabel;
+  return longest_in_order<4>(g, min_strides, {GaitLabel::kWalk, GaitLabel::kAmble, GaitLabel::kPace, GaitLabel::kTrot});
 }
 
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o) {
@@ -200,7 +214,8 @@ double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const Swe
   std::size_t i = 0;
   for (; i < ramps; ++i) {
     const auto& r = results[i];
-    const double score = static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
+    double score = static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
+    if (o.require_four) score += static_cast<double>(4 - required_gait_order_score(r.gait, o.min_strides));
     f += (score + fall_term(r, o.seconds, o.fall_penalty)) / static_cast<double>(ramps);
   }
   if (o.guard_seconds > 0 && i < results.size()) f += fall_term(results[i++], o.guard_seconds, o.fall_penalty);

@@ -113,6 +113,7 @@ struct SweepProblemOptions {
   // seeds 1, 2, ...); the order score is their mean, so the sequence must survive small
   // disturbances (the sensor models of `felis sim run` are one).
   std::size_t repeats = 1;
+  bool require_four = false;  // also score walk, amble, pace, trot in order (sweep_fitness)
   double repeat_amplitude = 0.005;
   // Non-empty: the ramps are this scenario file (e.g. simulation/scenarios/gait_sweep.yaml, its
   // walking provision the ramp; from, to and seconds unused) run as `felis sim run --motion
@@ -143,7 +144,11 @@ double swing_afferent_peak(const locomotion::RhythmParams& rhythm, double s_max)
 // trot. The longest subsequence of that order among the segment labels (gait tool, segments of
 // at least min_strides strides), 0..5.
 std::size_t gait_order_score(const gait::GaitAnalysis& gait, std::size_t min_strides);
-// (5 - gait_order_score) - distance_weight d + falls: lower is a longer sequence in order.
+// The same over walk, amble, pace, trot (the symmetrical walk optional, as issue #5 words it),
+// 0..4.
+std::size_t required_gait_order_score(const gait::GaitAnalysis& gait, std::size_t min_strides);
+// (5 - gait_order_score) - distance_weight d + falls, with require_four also + (4 -
+// required_gait_order_score): lower is a longer sequence in order.
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o);
 // Genome: r_1..r_23 (as gait) and the G_STIM shape (λ_HL, η_HL, λ_FL, η_FL of Eq. 3.17), which
 // makes the swing feedback change with S_STIM.
