@@ -66,6 +66,21 @@ tools::EpisodeSpec constant_episode(const tools::WorldSpec& world, double second
   return spec;
 }
 
+// Appends one episode per leg (lf, rf, lh, rh): `healthy` with that leg injured at `time`.
+void append_injured_episodes(std::vector<tools::EpisodeSpec>& specs, const tools::EpisodeSpec& healthy, double time,
+                             sim::InjuryMode mode, double factor) {
+  for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
+    tools::EpisodeSpec spec = healthy;
+    spec.injury = tools::LegInjury{leg, time, mode, factor};
+    specs.push_back(spec);
+  }
+}
+
+// The injured run's distance over the healthy run's (0 when the healthy run did not move).
+double distance_share(const tools::EpisodeResult& healthy, const tools::EpisodeResult& injured) {
+  return healthy.sagittal > 0 ? injured.sagittal / healthy.sagittal : 0.0;
+}
+
 }  // namespace
 
 Problem make_episode_problem(EpisodeProblem problem) {
@@ -321,11 +336,7 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     if (options.guard_injuries) {
       const tools::EpisodeSpec healthy = constant_episode({}, options.injury_seconds, loco::kTunedWalkStimulus, p);
       specs.push_back(healthy);
-      for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
-        tools::EpisodeSpec spec = healthy;
-        spec.injury = tools::LegInjury{leg, 7.0, sim::InjuryMode::kWeak, 0.4};
-        specs.push_back(spec);
-      }
+      append_injured_episodes(specs, healthy, 7.0, sim::InjuryMode::kWeak, 0.4);
     }
     if (!options.scenario.empty()) return specs;
     tools::EpisodeSpec spec;
@@ -464,11 +475,8 @@ Problem stability_problem(const node::Params& base, const StabilityProblemOption
       specs.push_back(constant_episode(ep.world, ep.seconds, ep.speed, p));
     }
     if (const auto& inj = options.injuries) {
-      for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
-        tools::EpisodeSpec spec = constant_episode({}, inj->injury_time + inj->seconds_after, inj->speed, p);
-        spec.injury = tools::LegInjury{leg, inj->injury_time, sim::InjuryMode::kWeak, inj->factor};
-        specs.push_back(spec);
-      }
+      append_injured_episodes(specs, constant_episode({}, inj->injury_time + inj->seconds_after, inj->speed, p),
+                              inj->injury_time, sim::InjuryMode::kWeak, inj->factor);
     }
     return specs;
   };
@@ -480,9 +488,8 @@ Problem stability_problem(const node::Params& base, const StabilityProblemOption
 
 double injury_criteria_term(const tools::EpisodeResult& healthy, const tools::EpisodeResult& injured,
                             double min_share, double max_heading, double criterion_penalty) {
-  const double share = healthy.sagittal > 0 ? injured.sagittal / healthy.sagittal : 0.0;
   return criterion_penalty *
-         (std::max(0.0, min_share - share) + std::max(0.0, std::abs(injured.heading_drift) - max_heading));
+         (std::max(0.0, min_share - distance_share(healthy, injured)) + std::max(0.0, std::abs(injured.heading_drift) - max_heading));
 }
 
 double injury_fitness(const std::vector<tools::EpisodeResult>& results, const InjuryProblemOptions& o) {
@@ -492,8 +499,8 @@ double injury_fitness(const std::vector<tools::EpisodeResult>& results, const In
     f += fall_term(healthy, o.injury_time + o.seconds_after, o.fall_penalty);
     for (std::size_t i = 1; i < results.size(); ++i) {
       const auto& r = results[i];
-      const double share = healthy.sagittal > 0 ? r.sagittal / healthy.sagittal : 0.0;
-      f += injury_criteria_term(healthy, r, o.min_share, o.max_heading, o.criterion_penalty) + 0.1 * (1.0 - share);
+      f += injury_criteria_term(healthy, r, o.min_share, o.max_heading, o.criterion_penalty) +
+           0.1 * (1.0 - distance_share(healthy, r));
       f += fall_term(r, o.injury_time + o.seconds_after, o.fall_penalty);
     }
     return f;
@@ -551,13 +558,10 @@ Problem injury_problem(const node::Params& base, const InjuryProblemOptions& opt
   };
   e.episodes = [options](const loco::LocomotionParams& p) {
     std::vector<tools::EpisodeSpec> specs;
-    if (options.criteria) specs.push_back(constant_episode(options.world, options.injury_time + options.seconds_after, options.speed, p));
-    for (std::size_t leg = 0; leg < loco::kLegs; ++leg) {
-      tools::EpisodeSpec spec =
-          constant_episode(options.world, options.injury_time + options.seconds_after, options.speed, p);
-      spec.injury = tools::LegInjury{leg, options.injury_time, options.mode, options.factor};
-      specs.push_back(spec);
-    }
+    const tools::EpisodeSpec healthy =
+        constant_episode(options.world, options.injury_time + options.seconds_after, options.speed, p);
+    if (options.criteria) specs.push_back(healthy);
+    append_injured_episodes(specs, healthy, options.injury_time, options.mode, options.factor);
     return specs;
   };
   e.fitness = [options](const std::vector<tools::EpisodeResult>& r) { return injury_fitness(r, options); };

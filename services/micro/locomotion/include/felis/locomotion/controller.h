@@ -113,7 +113,7 @@ struct LocomotionParams {
   double turn_gain_injured = 0.053368317925248626;
   double turn_kp_injured = 0.21803011227342195;
   double turn_ki_injured = 0.5650484281268529;
-  SpeedSchedule speed_schedule{0.5, 1.0, 2.0, default_slow_values()};
+  SpeedSchedule speed_schedule{.values = default_slow_values()};
 };
 
 // The scalar field of `params` named by a config key (rhythm.tau, reflex.hind.g_va_f,
