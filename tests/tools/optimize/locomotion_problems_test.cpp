@@ -198,6 +198,41 @@ TEST(SweepFitness, RequiredOrderLeavesOutOnlyTheSymmetricalWalk) {
   EXPECT_LT(opt::sweep_fitness({b}, o), opt::sweep_fitness({a}, o));
 }
 
+TEST(SweepFitness, AmbleGapIsTheLeastDutyAboveAHalfOfTwoWalkStridesBeforeThePace) {
+  using L = felis::gait::GaitLabel;
+  felis::gait::GaitAnalysis a = segments({{L::kWalk, 4}, {L::kPace, 2}, {L::kWalk, 2}});
+  a.segments[0].t1 = 4, a.segments[1].t0 = 4, a.segments[1].t1 = 6, a.segments[2].t0 = 6, a.segments[2].t1 = 8;
+  const std::vector<std::pair<L, double>> strides = {{L::kWalk, 0.6}, {L::kWalk, 0.55}, {L::kWalk, 0.53}, {L::kWalk, 0.58},
+                                                     {L::kPace, 0.4}, {L::kPace, 0.4}, {L::kAmble, 0.4}, {L::kAmble, 0.4}};
+  for (std::size_t k = 0; k < strides.size(); ++k) {
+    felis::gait::Stride& st = a.strides.emplace_back();
+    st.t0 = static_cast<double>(k), st.t1 = static_cast<double>(k + 1);
+    st.label = strides[k].first;
+    st.duty_mean = strides[k].second;
+  }
+  // The two strides 0.55, 0.53; the amble after the pace does not count.
+  EXPECT_NEAR(opt::amble_gap(a, 2), 0.05, 1e-12);
+  felis::gait::GaitAnalysis closer = a;
+  closer.strides[1].duty_mean = 0.52;  // now 0.52, 0.53
+  EXPECT_NEAR(opt::amble_gap(closer, 2), 0.03, 1e-12);
+  felis::gait::GaitAnalysis ambling = a;
+  ambling.strides[1].duty_mean = 0.48;
+  ambling.strides[1].label = L::kAmble;
+  ambling.strides[2].duty_mean = 0.45;
+  EXPECT_EQ(opt::amble_gap(ambling, 2), 0.0);
+  EXPECT_EQ(opt::amble_gap(segments({{L::kPace, 4}}), 2), 0.5);  // no walk
+
+  opt::SweepProblemOptions o;
+  o.require_four = true;
+  EpisodeResult far, near;
+  far.gait = a;
+  near.gait = closer;
+  far.time = near.time = o.seconds;
+  EXPECT_NEAR(opt::sweep_fitness({far}, o) - opt::sweep_fitness({near}, o), o.amble_weight * 0.02, 1e-12);
+  o.require_four = false;
+  EXPECT_EQ(opt::sweep_fitness({far}, o), opt::sweep_fitness({near}, o));
+}
+
 TEST(SweepProblem, GenomeIsTableThreeTwoPlusTheGStimShapeAndItsFileLoadsBack) {
   const opt::Problem p = opt::sweep_problem(opt::load_base_params(""), opt::SweepProblemOptions{});
   ASSERT_EQ(p.genome.size(), 27u);
@@ -303,6 +338,34 @@ TEST(StabilityProblem, CrawlEndGenesStartFromAndFillTheSpeedSchedulesCrawlValues
                              &loco::crawl_end);
   const loco::LocomotionParams d;
   EXPECT_NE(loco::crawl_end(d).goal_damping, loco::slow_end(d).goal_damping);
+}
+
+TEST(StabilityProblem, FastEndGenesStartFromAndFillTheSpeedSchedulesFastValues) {
+  expect_scheduled_end_genes(opt::fast_end_genes(opt::stability_genes()), "speed_schedule.fast.goal_damping",
+                             &loco::fast_end);
+}
+
+TEST(SweepProblem, FastEndVariesTheFastValuesOfABaseWithAFastKnot) {
+  opt::SweepProblemOptions o;
+  o.fast_end = true;
+  const auto schema = loco::locomotion_param_schema();
+  try {
+    opt::sweep_problem(felis::node::with_overrides(schema, opt::load_base_params(""), {"speed_schedule.s_fast=0"}), o);
+    ADD_FAILURE() << "accepted a base without a fast knot";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("speed_schedule.s_fast"), std::string::npos) << e.what();
+  }
+  const felis::node::Params base = felis::node::with_overrides(schema, opt::load_base_params(""), {"speed_schedule.s_fast=3.5"});
+  const opt::Problem p = opt::sweep_problem(base, o);
+  ASSERT_EQ(p.genome.size(), opt::stability_genes().size());
+  opt::Genome g = *p.initial;
+  g[0] = 0.25;
+  const loco::LocomotionParams loaded = loco::locomotion_params_from_string(p.result_yaml(g), "result");
+  EXPECT_EQ(loaded.speed_schedule.s_fast, 3.5);
+  EXPECT_EQ(loco::fast_end(loaded).reflex.hind.g_va_fplus, 0.25);  // gene 0
+  EXPECT_EQ(loaded.reflex.hind.g_va_fplus, loco::LocomotionParams{}.reflex.hind.g_va_fplus);
+  EXPECT_EQ((*p.initial)[0], loco::fast_end(loco::LocomotionParams{}).reflex.hind.g_va_fplus);
+  EXPECT_EQ(loaded.rhythm.w_sr, loco::default_rhythm_params().w_sr);
 }
 
 TEST(SweepProblem, SwingOnlyKeepsTheRhythmCouplingAndAGuardEpisodeCountsItsFall) {

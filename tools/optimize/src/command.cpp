@@ -98,7 +98,15 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
                  "sweep: score this scenario file through the sensor models (felis sim run) instead of the episode ramp; --sweep-repeats seeds")
       ->check(CLI::ExistingFile);
   app.add_flag("--sweep-require-four", c.sweep.require_four,
-               "sweep: also score the longest run in order of walk, amble, pace, trot (the symmetrical walk optional)");
+               "sweep: also score the longest run in order of walk, amble, pace, trot (the symmetrical walk optional) and how far the walk is from an amble (--sweep-amble-weight)");
+  app.add_option("--sweep-amble-weight", c.sweep.amble_weight,
+                 "sweep: with --sweep-require-four, weight of the amble gap (least duty factor above 0.5 of two walk strides before the pace)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  auto* sweep_swing_only = app.get_option("--sweep-swing-only");
+  app.add_flag("--sweep-fast-end", c.sweep.fast_end,
+               "sweep: the genes are the speed schedule's fast values (speed_schedule.fast.<key>), what S_STIM >= s_fast runs on; needs s_fast > 0 in --base-params")
+      ->excludes(sweep_swing_only);
   app.add_flag("--sweep-guard-injuries", c.sweep.guard_injuries,
                "sweep: also a healthy 30 s walk at S_STIM 2 (>= 0.25 m/s) and each leg weakened to 40 % at 7 s (>= 60 % of its distance, heading within 0.2 rad)");
   app.add_option("--sweep-quiet-below", c.sweep.quiet_below,

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <utility>
@@ -223,6 +224,29 @@ std::size_t required_gait_order_score(const gait::GaitAnalysis& g, std::size_t m
   return longest_in_order<4>(g, min_strides, {GaitLabel::kWalk, GaitLabel::kAmble, GaitLabel::kPace, GaitLabel::kTrot});
 }
 
+double amble_gap(const gait::GaitAnalysis& g, std::size_t min_strides, double walk_duty) {
+  using gait::GaitLabel;
+  const auto counted = [&](const gait::GaitSegment& s, GaitLabel l) { return s.label == l && s.strides >= min_strides; };
+  const auto walk = std::find_if(g.segments.begin(), g.segments.end(), [&](const auto& s) { return counted(s, GaitLabel::kWalk); });
+  if (walk == g.segments.end()) return 1.0 - walk_duty;
+  const auto pace = std::find_if(walk, g.segments.end(), [&](const auto& s) { return counted(s, GaitLabel::kPace); });
+  const double t_end = pace == g.segments.end() ? std::numeric_limits<double>::infinity() : pace->t0;
+  const std::size_t n = std::max<std::size_t>(min_strides, 1);
+  double best = 1.0;  // the lowest largest duty factor of n consecutive lateral-sequence strides
+  std::size_t run = 0;
+  for (std::size_t k = 0; k < g.strides.size(); ++k) {
+    const gait::Stride& st = g.strides[k];
+    if (st.t0 < walk->t0 || st.t1 > t_end) continue;
+    const bool lateral = st.label == GaitLabel::kWalk || st.label == GaitLabel::kAmble;
+    run = lateral ? run + 1 : 0;
+    if (run < n) continue;
+    double worst = 0;
+    for (std::size_t j = k + 1 - n; j <= k; ++j) worst = std::max(worst, g.strides[j].duty_mean);
+    best = std::min(best, worst);
+  }
+  return std::max(0.0, best - walk_duty);
+}
+
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o) {
   const std::size_t ramps = std::min(std::max<std::size_t>(o.repeats, 1), results.size());
   double f = 0;
@@ -230,7 +254,10 @@ double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const Swe
   for (; i < ramps; ++i) {
     const auto& r = results[i];
     double score = static_cast<double>(5 - gait_order_score(r.gait, o.min_strides)) - o.distance_weight * r.sagittal;
-    if (o.require_four) score += static_cast<double>(4 - required_gait_order_score(r.gait, o.min_strides));
+    if (o.require_four) {
+      score += static_cast<double>(4 - required_gait_order_score(r.gait, o.min_strides));
+      score += o.amble_weight * amble_gap(r.gait, o.min_strides);
+    }
     f += (score + fall_term(r, o.seconds, o.fall_penalty)) / static_cast<double>(ramps);
   }
   if (o.guard_seconds > 0 && i < results.size()) f += fall_term(results[i++], o.guard_seconds, o.fall_penalty);
@@ -260,22 +287,46 @@ double swing_afferent_peak(const loco::RhythmParams& rhythm, double s_max) {
   return peak;
 }
 
-Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options) {
-  if (!(options.to > options.from) || options.from < 0 || !(options.seconds > 0))
-    throw std::invalid_argument("sweep: need 0 <= from < to and seconds > 0");
+namespace {
+
+// Genome, initial genome (the base file's values), assignments and params of parameter-file key
+// genes.
+void set_key_genome(EpisodeProblem& e, const node::Params& base, std::vector<KeyGene> genes) {
+  const auto schema = std::make_shared<node::ParamSchema>(loco::locomotion_param_schema());
+  const auto shared_genes = std::make_shared<const std::vector<KeyGene>>(std::move(genes));
+  Genome initial;
+  for (const KeyGene& g : *shared_genes) {
+    if (g.keys.empty()) throw std::invalid_argument(e.name + ": gene " + g.name + " has no key");
+    e.genome.genes.push_back({g.name, g.lower, g.upper, false});
+    initial.push_back(std::clamp(base.get_double(g.keys.front()), g.lower, g.upper));
+  }
+  e.initial = initial;
+  e.base = base;
+  e.assignments = [shared_genes](const Genome& g) {
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < shared_genes->size(); ++k) {
+      for (const std::string& key : (*shared_genes)[k].keys) {
+        out.push_back(key + "=" + node::format_value(node::ParamValue(g[k])));
+      }
+    }
+    return out;
+  };
+  e.params = [schema, base, assign = e.assignments](const Genome& g) {
+    return loco::checked_locomotion_params(node::with_overrides(*schema, base, assign(g)), "genome");
+  };
+}
+
+// Genome r_1..r_23 of Th. Table 3.2 (all, or r_16..r_23 with swing_only) then the G_STIM shape.
+void set_rhythm_genome(EpisodeProblem& e, const node::Params& base, const loco::LocomotionParams& base_params,
+                       bool swing_only) {
   Problem gait = gait_problem(base, GaitProblemOptions{});
-  const loco::LocomotionParams base_params = loco::checked_locomotion_params(base, "base");
-  EpisodeProblem e;
-  e.name = "sweep";
-  e.description = "the gait order of Th. Fig. 3.15 over one S_STIM ramp, over r_1..r_23 and the G_STIM shape";
-  // Genome positions of r_1..r_23 (all, or r_16..r_23 with swing_only) then the G_STIM shape.
-  const std::size_t first_r = options.swing_only ? 15 : 0;
+  const std::size_t first_r = swing_only ? 15 : 0;
   for (std::size_t k = first_r; k < 23; ++k) e.genome.genes.push_back(gait.genome.genes[k]);
   e.genome.genes.push_back({"lambda_hl", 0.5, 6, false});
   e.genome.genes.push_back({"eta_hl", -2, 8, false});
   e.genome.genes.push_back({"lambda_fl", 0.5, 6, false});
   e.genome.genes.push_back({"eta_fl", -2, 8, false});
-  if (options.swing_only && !gait.initial) {
+  if (swing_only && !gait.initial) {
     throw std::invalid_argument("sweep: swing_only needs a base coupling in Table 3.2's form (rhythm.r)");
   }
   std::array<double, 23> base_r{};  // the base file's r_1..r_23 (kept outside the genome)
@@ -305,6 +356,36 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
     loco::validate(p.rhythm);
     return p;
   };
+  e.assignments = [split, full_r](const Genome& g) {
+    const loco::RhythmParams p = split(g);
+    const auto r_all = full_r(g);
+    const Genome r(r_all.begin(), r_all.end());
+    return std::vector<std::string>{"rhythm.r=" + list_value(r), "rhythm.w_rg=" + list_value(flat(p.w_rg)),
+                                    "rhythm.w_fr=" + list_value(flat(p.w_fr)), "rhythm.w_sr=" + list_value(flat(p.w_sr)),
+                                    "rhythm.lambda_hl=" + node::format_value(node::ParamValue(p.lambda_hl)),
+                                    "rhythm.eta_hl=" + node::format_value(node::ParamValue(p.eta_hl)),
+                                    "rhythm.lambda_fl=" + node::format_value(node::ParamValue(p.lambda_fl)),
+                                    "rhythm.eta_fl=" + node::format_value(node::ParamValue(p.eta_fl))};
+  };
+}
+
+}  // namespace
+
+Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options) {
+  if (!(options.to > options.from) || options.from < 0 || !(options.seconds > 0))
+    throw std::invalid_argument("sweep: need 0 <= from < to and seconds > 0");
+  const loco::LocomotionParams base_params = loco::checked_locomotion_params(base, "base");
+  EpisodeProblem e;
+  e.name = "sweep";
+  if (options.fast_end) {
+    if (!(base_params.speed_schedule.s_fast > 0))
+      throw std::invalid_argument("sweep: fast_end needs a fast knot (speed_schedule.s_fast > 0) in the base file");
+    e.description = "the gait order of Th. Fig. 3.15 over one S_STIM ramp, over the speed schedule's fast values";
+    set_key_genome(e, base, fast_end_genes(stability_genes()));
+  } else {
+    e.description = "the gait order of Th. Fig. 3.15 over one S_STIM ramp, over r_1..r_23 and the G_STIM shape";
+    set_rhythm_genome(e, base, base_params, options.swing_only);
+  }
   SweepProblemOptions scored = options;  // a scenario's ramp lasts its duration
   if (!options.scenario.empty()) {
     const auto scenario = std::make_shared<const sim::Scenario>(sim::load_scenario(options.scenario));
@@ -360,17 +441,6 @@ Problem sweep_problem(const node::Params& base, const SweepProblemOptions& optio
       return options.quiet_penalty * std::max(0.0, swing_afferent_peak(p.rhythm, options.quiet_below) - options.quiet_level);
     };
   }
-  e.assignments = [split, full_r](const Genome& g) {
-    const loco::RhythmParams p = split(g);
-    const auto r_all = full_r(g);
-    const Genome r(r_all.begin(), r_all.end());
-    return std::vector<std::string>{"rhythm.r=" + list_value(r), "rhythm.w_rg=" + list_value(flat(p.w_rg)),
-                                    "rhythm.w_fr=" + list_value(flat(p.w_fr)), "rhythm.w_sr=" + list_value(flat(p.w_sr)),
-                                    "rhythm.lambda_hl=" + node::format_value(node::ParamValue(p.lambda_hl)),
-                                    "rhythm.eta_hl=" + node::format_value(node::ParamValue(p.eta_hl)),
-                                    "rhythm.lambda_fl=" + node::format_value(node::ParamValue(p.lambda_fl)),
-                                    "rhythm.eta_fl=" + node::format_value(node::ParamValue(p.eta_fl))};
-  };
   return make_episode_problem(std::move(e));
 }
 
@@ -441,34 +511,17 @@ std::vector<KeyGene> crawl_end_genes(std::vector<KeyGene> genes) {
   return scheduled_end_genes(std::move(genes), "speed_schedule.crawl.");
 }
 
+std::vector<KeyGene> fast_end_genes(std::vector<KeyGene> genes) {
+  return scheduled_end_genes(std::move(genes), "speed_schedule.fast.");
+}
+
 Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
                           std::vector<KeyGene> genes) {
   if (options.episodes.empty()) throw std::invalid_argument("stability: no episodes");
-  const auto schema = std::make_shared<node::ParamSchema>(loco::locomotion_param_schema());
-  const auto shared_genes = std::make_shared<const std::vector<KeyGene>>(std::move(genes));
   EpisodeProblem e;
   e.name = "stability";
   e.description = "slow walking on rough ground and the flat walk, over the musculoskeletal layer (App. B)";
-  Genome initial;
-  for (const KeyGene& g : *shared_genes) {
-    if (g.keys.empty()) throw std::invalid_argument("stability: gene " + g.name + " has no key");
-    e.genome.genes.push_back({g.name, g.lower, g.upper, false});
-    initial.push_back(std::clamp(base.get_double(g.keys.front()), g.lower, g.upper));
-  }
-  e.initial = initial;
-  e.base = base;
-  e.assignments = [shared_genes](const Genome& g) {
-    std::vector<std::string> out;
-    for (std::size_t k = 0; k < shared_genes->size(); ++k) {
-      for (const std::string& key : (*shared_genes)[k].keys) {
-        out.push_back(key + "=" + node::format_value(node::ParamValue(g[k])));
-      }
-    }
-    return out;
-  };
-  e.params = [schema, base, assign = e.assignments](const Genome& g) {
-    return loco::checked_locomotion_params(node::with_overrides(*schema, base, assign(g)), "genome");
-  };
+  set_key_genome(e, base, std::move(genes));
   e.episodes = [options](const loco::LocomotionParams& p) {
     std::vector<tools::EpisodeSpec> specs;
     for (const StabilityEpisode& ep : options.episodes) {

@@ -174,15 +174,17 @@ load_filter_time: 0.0091133
 reference_stiffness: 0.0
 goal_stiffness: 15.2926
 goal_damping: 0.00355483
-# Speed scheduling (README readings 16, 18): at S_STIM <= s_crawl the crawl values below hold
+# Speed scheduling (README readings 16, 18, 19): at S_STIM <= s_crawl the crawl values below hold
 # (optimized/crawl_ssga_seed62.yaml, slow walking at a 2 s stride), at s_slow the slow values
-# (optimized/stability_ssga_seed13.yaml, slow walking on rough ground), at S_STIM >= s_base the
-# keys above, piecewise linearly between; s_base 0 turns the schedule off, s_crawl 0 the crawl
-# knot.
+# (optimized/stability_ssga_seed13.yaml, slow walking on rough ground), at s_base the keys above,
+# at S_STIM >= s_fast the fast values (optimized/sweep_fast_ssga_seed68.yaml, the gait sequence
+# of the thesis's ramp), piecewise linearly between; s_base 0 turns the schedule
+# off, s_crawl 0 the crawl knot, s_fast 0 the fast knot.
 speed_schedule:
   s_crawl: 0.5
   s_slow: 1.0
   s_base: 2.0
+  s_fast: 2.5
   slow:
     pattern:
       spikes_per_unit: 19.663579608272467
@@ -275,5 +277,52 @@ speed_schedule:
     load_filter_time: 0.009115655286428322
     goal_stiffness: 12.261253509002731
     goal_damping: 0.2860999877384872
+    turn_kp: 0.3
+    turn_ki: 0.6
+  fast:
+    pattern:
+      spikes_per_unit: 10.473952784190876
+    reflex:
+      hind:
+        g_bfa_f: 1.23352235279798
+        c_bfp_st: 0.5370961610333091
+        g_bfp_f_st: 4.575719998313281
+        g_va_f: 0.9388375081622439
+        g_va_fplus: 1.3093652866024437
+        g_ip_y: 0.580927707769443
+        g_va_y: 0.3109890318519727
+        c_va: 0.21013615558652612
+        g_bfp_y: 0.33497105910315533
+      fore:
+        g_sf_f: 8.430934451588543
+        g_sf_fa: 2.1075574589468613
+        c_ee: 0.4722130489097909
+        g_ee_y: 0.48266790699633816
+        g_ef_y: 0.4216119170317356
+    muscles:
+      hind:
+        ip:
+          l_opt: 0.0742733392860969
+        bfa:
+          l_opt: 0.0742733392860969
+        bfp:
+          l_opt: 0.0742733392860969
+          r_knee: 0.026343300621748028
+        va:
+          l_opt: 0.0742733392860969
+      fore:
+        sf:
+          l_opt: 0.033605382280409477
+        se:
+          l_opt: 0.033605382280409477
+        ee:
+          l_opt: 0.033605382280409477
+        ef:
+          l_opt: 0.033605382280409477
+    max_swing_time: 0.2701456972667729
+    load_share: 0.38850497344367235
+    load_filter_time: 0.011394421223599708
+    goal_stiffness: 4.255602445204421
+    goal_damping: 0.017937145972448706
     turn_kp: 0.3
     turn_ki: 0.6

@@ -145,7 +145,9 @@ void visit(LocomotionParams& p, Visitor&& v) {
   v.scalar("speed_schedule.s_slow", sch.s_slow, Range::at_least(0), "",
            "S_STIM at which the slow values hold (and below it without a crawl knot)");
   v.scalar("speed_schedule.s_base", sch.s_base, Range::at_least(0), "",
-           "S_STIM at and above which the base values hold, linear between (0: no schedule)");
+           "S_STIM at which the base values hold (and above it without a fast knot), linear between (0: no schedule)");
+  v.scalar("speed_schedule.s_fast", sch.s_fast, Range::at_least(0), "",
+           "S_STIM at and above which the fast values hold, linear from s_base (0: no fast knot)");
   for (ScheduledValue& value : sch.values) {
     v.scalar("speed_schedule.slow." + value.key, value.slow, Range::any(), "",
              "value at S_STIM = s_slow (the base: the key itself)");
@@ -153,6 +155,10 @@ void visit(LocomotionParams& p, Visitor&& v) {
   for (ScheduledValue& value : sch.values) {
     v.scalar("speed_schedule.crawl." + value.key, value.crawl, Range::any(), "",
              "value at S_STIM <= s_crawl");
+  }
+  for (ScheduledValue& value : sch.values) {
+    v.scalar("speed_schedule.fast." + value.key, value.fast, Range::any(), "",
+             "value at S_STIM >= s_fast");
   }
 }
 

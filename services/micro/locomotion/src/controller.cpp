@@ -42,6 +42,11 @@ void validate_schedule(const LocomotionParams& p) {
     throw std::invalid_argument("locomotion: speed_schedule.s_base: " + std::to_string(sch.s_base) +
                                 " (expected > s_slow " + std::to_string(sch.s_slow) + ", or 0: off)");
   }
+  // s_base 0 turns the whole schedule off, the fast knot with it.
+  if (!std::isfinite(sch.s_fast) || sch.s_fast < 0 || (sch.s_base > 0 && sch.s_fast > 0 && sch.s_fast <= sch.s_base)) {
+    throw std::invalid_argument("locomotion: speed_schedule.s_fast: " + std::to_string(sch.s_fast) +
+                                " (expected > s_base " + std::to_string(sch.s_base) + ", or 0: off)");
+  }
   LocomotionParams probe = p;
   for (std::size_t k = 0; k < sch.values.size(); ++k) {
     const ScheduledValue& v = sch.values[k];
@@ -54,6 +59,9 @@ void validate_schedule(const LocomotionParams& p) {
     if (!std::isfinite(v.crawl)) {
       throw std::invalid_argument("locomotion: speed_schedule.crawl." + v.key + ": not finite");
     }
+    if (!std::isfinite(v.fast)) {
+      throw std::invalid_argument("locomotion: speed_schedule.fast." + v.key + ": not finite");
+    }
     for (std::size_t j = 0; j < k; ++j) {
       if (sch.values[j].key == v.key) {
         throw std::invalid_argument("locomotion: speed_schedule: " + v.key + " listed twice");
@@ -61,22 +69,22 @@ void validate_schedule(const LocomotionParams& p) {
     }
   }
   if (sch.values.empty()) return;
-  try {
-    validate(slow_end(p));
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("speed_schedule, slow end: ") + e.what());
-  }
-  if (sch.s_crawl == 0) return;
-  try {
-    validate(crawl_end(p));
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("speed_schedule, crawl end: ") + e.what());
-  }
+  const auto validate_end = [&p](LocomotionParams (*end)(const LocomotionParams&), const char* name) {
+    try {
+      validate(end(p));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("speed_schedule, ") + name + " end: " + e.what());
+    }
+  };
+  validate_end(slow_end, "slow");
+  if (sch.s_crawl > 0) validate_end(crawl_end, "crawl");
+  if (sch.s_base > 0 && sch.s_fast > 0) validate_end(fast_end, "fast");
 }
 
 LocomotionParams scheduled_end(const LocomotionParams& params, double ScheduledValue::*end) {
   LocomotionParams p = params;
   p.speed_schedule.s_base = 0;
+  p.speed_schedule.s_fast = 0;
   p.speed_schedule.values.clear();
   for (const ScheduledValue& v : params.speed_schedule.values) {
     if (double* x = scalar_field(p, v.key)) *x = v.*end;
@@ -88,37 +96,37 @@ LocomotionParams scheduled_end(const LocomotionParams& params, double ScheduledV
 
 std::vector<ScheduledValue> default_slow_values() {
   return {
-      {"pattern.spikes_per_unit", 19.663579608272467, 30.12440531424003},
-      {"reflex.hind.g_bfa_f", 1.8142239396291069, 3.1744082165638376},
-      {"reflex.hind.c_bfp_st", 0.8567003281981848, 0.020582560015156348},
-      {"reflex.hind.g_bfp_f_st", 0.38540771394168094, 0.6079374355476347},
-      {"reflex.hind.g_va_f", 1.0467983042876208, 1.1004020262863037},
-      {"reflex.hind.g_va_fplus", 1.7595668417445016, 0.7219249640053699},
-      {"reflex.hind.g_ip_y", 0.19260193612442103, 0.6062458599318952},
-      {"reflex.hind.g_va_y", 1.4947164801701804, 0.38572295184280847},
-      {"reflex.hind.c_va", 0.3439340251933561, 0.41562745718853},
-      {"reflex.hind.g_bfp_y", 0.3095936058389093, 0.918697897003837},
-      {"reflex.fore.g_sf_f", 1.6567478372108062, 2.432312206662318},
-      {"reflex.fore.g_sf_fa", 3.7074087132695754, 2.853738716287873},
-      {"reflex.fore.c_ee", 0.3508275177363215, 0.27076791740980055},
-      {"reflex.fore.g_ee_y", 0.4275269549370386, 0.2870108347610795},
-      {"reflex.fore.g_ef_y", 0.24621816733946897, 0.08624575457049206},
-      {"muscles.hind.ip.l_opt", 0.07531338834904913, 0.07899107805512354},
-      {"muscles.hind.bfa.l_opt", 0.07531338834904913, 0.07899107805512354},
-      {"muscles.hind.bfp.l_opt", 0.07531338834904913, 0.07899107805512354},
-      {"muscles.hind.va.l_opt", 0.07531338834904913, 0.07899107805512354},
-      {"muscles.hind.bfp.r_knee", 0.018469333557362955, 0.01866774349443922},
-      {"muscles.fore.sf.l_opt", 0.04958215877895168, 0.05537775504796141},
-      {"muscles.fore.se.l_opt", 0.04958215877895168, 0.05537775504796141},
-      {"muscles.fore.ee.l_opt", 0.04958215877895168, 0.05537775504796141},
-      {"muscles.fore.ef.l_opt", 0.04958215877895168, 0.05537775504796141},
-      {"max_swing_time", 0.44652471981044656, 0.4575392415649875},
-      {"load_share", 0.48927597823305197, 0.25328322364225836},
-      {"load_filter_time", 0.04867667860747865, 0.009115655286428322},
-      {"goal_stiffness", 16.702078530579467, 12.261253509002731},
-      {"goal_damping", 0.29586177004543757, 0.2860999877384872},
-      {"turn_kp", 0.3, 0.3},
-      {"turn_ki", 0.6, 0.6},
+      {"pattern.spikes_per_unit", 19.663579608272467, 30.12440531424003, 10.473952784190876},
+      {"reflex.hind.g_bfa_f", 1.8142239396291069, 3.1744082165638376, 1.23352235279798},
+      {"reflex.hind.c_bfp_st", 0.8567003281981848, 0.020582560015156348, 0.5370961610333091},
+      {"reflex.hind.g_bfp_f_st", 0.38540771394168094, 0.6079374355476347, 4.575719998313281},
+      {"reflex.hind.g_va_f", 1.0467983042876208, 1.1004020262863037, 0.9388375081622439},
+      {"reflex.hind.g_va_fplus", 1.7595668417445016, 0.7219249640053699, 1.3093652866024437},
+      {"reflex.hind.g_ip_y", 0.19260193612442103, 0.6062458599318952, 0.580927707769443},
+      {"reflex.hind.g_va_y", 1.4947164801701804, 0.38572295184280847, 0.3109890318519727},
+      {"reflex.hind.c_va", 0.3439340251933561, 0.41562745718853, 0.21013615558652612},
+      {"reflex.hind.g_bfp_y", 0.3095936058389093, 0.918697897003837, 0.33497105910315533},
+      {"reflex.fore.g_sf_f", 1.6567478372108062, 2.432312206662318, 8.430934451588543},
+      {"reflex.fore.g_sf_fa", 3.7074087132695754, 2.853738716287873, 2.1075574589468613},
+      {"reflex.fore.c_ee", 0.3508275177363215, 0.27076791740980055, 0.4722130489097909},
+      {"reflex.fore.g_ee_y", 0.4275269549370386, 0.2870108347610795, 0.48266790699633816},
+      {"reflex.fore.g_ef_y", 0.24621816733946897, 0.08624575457049206, 0.4216119170317356},
+      {"muscles.hind.ip.l_opt", 0.07531338834904913, 0.07899107805512354, 0.0742733392860969},
+      {"muscles.hind.bfa.l_opt", 0.07531338834904913, 0.07899107805512354, 0.0742733392860969},
+      {"muscles.hind.bfp.l_opt", 0.07531338834904913, 0.07899107805512354, 0.0742733392860969},
+      {"muscles.hind.va.l_opt", 0.07531338834904913, 0.07899107805512354, 0.0742733392860969},
+      {"muscles.hind.bfp.r_knee", 0.018469333557362955, 0.01866774349443922, 0.026343300621748028},
+      {"muscles.fore.sf.l_opt", 0.04958215877895168, 0.05537775504796141, 0.033605382280409477},
+      {"muscles.fore.se.l_opt", 0.04958215877895168, 0.05537775504796141, 0.033605382280409477},
+      {"muscles.fore.ee.l_opt", 0.04958215877895168, 0.05537775504796141, 0.033605382280409477},
+      {"muscles.fore.ef.l_opt", 0.04958215877895168, 0.05537775504796141, 0.033605382280409477},
+      {"max_swing_time", 0.44652471981044656, 0.4575392415649875, 0.2701456972667729},
+      {"load_share", 0.48927597823305197, 0.25328322364225836, 0.38850497344367235},
+      {"load_filter_time", 0.04867667860747865, 0.009115655286428322, 0.011394421223599708},
+      {"goal_stiffness", 16.702078530579467, 12.261253509002731, 4.255602445204421},
+      {"goal_damping", 0.29586177004543757, 0.2860999877384872, 0.017937145972448706},
+      {"turn_kp", 0.3, 0.3, 0.3},
+      {"turn_ki", 0.6, 0.6, 0.6},
   };
 }
 
@@ -128,6 +136,10 @@ LocomotionParams slow_end(const LocomotionParams& params) {
 
 LocomotionParams crawl_end(const LocomotionParams& params) {
   return scheduled_end(params, &ScheduledValue::crawl);
+}
+
+LocomotionParams fast_end(const LocomotionParams& params) {
+  return scheduled_end(params, &ScheduledValue::fast);
 }
 
 void validate(const LocomotionParams& p) {
@@ -220,13 +232,15 @@ LocomotionModel make_locomotion_model(const robot::RobotDescription& robot,
   m.body_weight = params.body_weight > 0 ? params.body_weight : mass * 9.81;
   if (params.speed_schedule.s_base > 0) {
     const bool crawl = params.speed_schedule.s_crawl > 0;
+    const bool fast = params.speed_schedule.s_fast > 0;
     LocomotionParams base = params;
     for (const ScheduledValue& v : params.speed_schedule.values) {
       double* x = scalar_field(base, v.key);
       const double at_crawl = crawl ? v.crawl : v.slow;
-      if (*x == v.slow && at_crawl == v.slow) continue;
+      const double at_fast = fast ? v.fast : *x;
+      if (*x == v.slow && at_crawl == v.slow && at_fast == *x) continue;
       m.scheduled.push_back(
-          {reinterpret_cast<char*>(x) - reinterpret_cast<char*>(&base), at_crawl, v.slow, *x});
+          {reinterpret_cast<char*>(x) - reinterpret_cast<char*>(&base), at_crawl, v.slow, *x, at_fast});
     }
   }
   return m;
@@ -329,9 +343,13 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     s.base_weight = std::clamp((speed - sch.s_slow) / (sch.s_base - sch.s_slow), 0.0, 1.0);
     s.slow_weight =
         sch.s_crawl > 0 ? std::clamp((speed - sch.s_crawl) / (sch.s_slow - sch.s_crawl), 0.0, 1.0) : 1.0;
-    // Exactly the slow values at s_slow, so that the slow walk does not depend on the crawl knot.
+    s.fast_weight =
+        sch.s_fast > 0 ? std::clamp((speed - sch.s_base) / (sch.s_fast - sch.s_base), 0.0, 1.0) : 0.0;
+    // Exactly the slow (base) values at s_slow (s_base), so that the slow walk (the tuned walk)
+    // does not depend on the crawl (fast) knot.
     for (const auto& f : m.scheduled) {
-      field_at(s.params, f.offset) = s.base_weight > 0   ? f.slow + s.base_weight * (f.base - f.slow)
+      field_at(s.params, f.offset) = s.fast_weight > 0   ? f.base + s.fast_weight * (f.fast - f.base)
+                                     : s.base_weight > 0 ? f.slow + s.base_weight * (f.base - f.slow)
                                      : s.slow_weight < 1 ? f.crawl + s.slow_weight * (f.slow - f.crawl)
                                                          : f.slow;
     }

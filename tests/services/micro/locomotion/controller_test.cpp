@@ -214,7 +214,8 @@ LocomotionParams params_at(const LocomotionModel& m, LocomotionState& s, double 
 
 TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   LocomotionParams p;
-  p.speed_schedule = {0.0, 0.5, 1.0, {{"goal_damping", 0.3}, {"reflex.hind.g_va_f", 1.0}, {"load_share", 0.5}}};
+  p.speed_schedule = {.s_crawl = 0.0, .s_slow = 0.5, .s_base = 1.0, .s_fast = 0.0,
+                      .values = {{"goal_damping", 0.3}, {"reflex.hind.g_va_f", 1.0}, {"load_share", 0.5}}};
   p.goal_damping = 0.1;
   p.reflex.hind.g_va_f = 4.0;
   p.load_share = 0.25;
@@ -242,7 +243,8 @@ TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
 
 TEST(LocomotionController, SpeedScheduleCrawlKnotBlendsIntoTheSlowValuesBelowSSlow) {
   LocomotionParams p;
-  p.speed_schedule = {0.5, 1.0, 2.0, {{"goal_damping", 0.3, 0.5}, {"turn_kp", 0.2, 0.2}}};
+  p.speed_schedule = {.s_crawl = 0.5, .s_slow = 1.0, .s_base = 2.0, .s_fast = 0.0,
+                      .values = {{"goal_damping", 0.3, 0.5}, {"turn_kp", 0.2, 0.2}}};
   p.goal_damping = 0.1;
   p.turn_kp = 0.6;
   const LocomotionModel m = make_locomotion_model(robot_description(), p);
@@ -268,6 +270,48 @@ TEST(LocomotionController, SpeedScheduleCrawlKnotBlendsIntoTheSlowValuesBelowSSl
   LocomotionState t = make_locomotion_state(off);
   step_locomotion(off, t, standing_inputs(off, 0.25));
   EXPECT_DOUBLE_EQ(t.params.goal_damping, 0.3);
+}
+
+TEST(LocomotionController, SpeedScheduleFastKnotBlendsFromTheBaseAboveSBase) {
+  LocomotionParams p;
+  p.speed_schedule = {.s_crawl = 0.5, .s_slow = 1.0, .s_base = 2.0, .s_fast = 4.0,
+                      .values = {{"goal_damping", 0.3, 0.5, 0.7}, {"turn_kp", 0.2, 0.2, 0.6}}};
+  p.goal_damping = 0.1;
+  p.turn_kp = 0.6;
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  ASSERT_EQ(m.scheduled.size(), 2u);
+  LocomotionState s = make_locomotion_state(m);
+  const auto at = [&](double speed) { return params_at(m, s, speed); };
+  EXPECT_DOUBLE_EQ(at(2.0).goal_damping, 0.1);  // exactly the base at s_base
+  EXPECT_DOUBLE_EQ(s.fast_weight, 0.0);
+  EXPECT_DOUBLE_EQ(at(3.0).goal_damping, 0.4);
+  EXPECT_DOUBLE_EQ(s.fast_weight, 0.5);
+  EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.6);
+  EXPECT_DOUBLE_EQ(at(5.0).goal_damping, 0.7);
+  EXPECT_DOUBLE_EQ(s.fast_weight, 1.0);
+  EXPECT_DOUBLE_EQ(at(1.5).goal_damping, 0.2);  // below s_base the fast knot plays no part
+  EXPECT_DOUBLE_EQ(at(0.25).goal_damping, 0.5);
+  EXPECT_EQ(fast_end(p).goal_damping, 0.7);
+
+  p.speed_schedule.s_fast = 0;  // no fast knot: the base holds above s_base
+  const LocomotionModel off = make_locomotion_model(robot_description(), p);
+  LocomotionState t = make_locomotion_state(off);
+  step_locomotion(off, t, standing_inputs(off, 5.0));
+  EXPECT_DOUBLE_EQ(t.params.goal_damping, 0.1);
+  EXPECT_DOUBLE_EQ(t.fast_weight, 0.0);
+}
+
+TEST(LocomotionController, DefaultFastKnotChangesOnlyWhatRunsAboveTheTunedWalk) {
+  const LocomotionParams p;
+  EXPECT_EQ(p.speed_schedule.s_fast, 2.5);
+  const LocomotionParams fast = fast_end(p);
+  EXPECT_NE(fast.goal_stiffness, p.goal_stiffness);
+  EXPECT_NE(fast.pattern.spikes_per_unit, p.pattern.spikes_per_unit);
+  const LocomotionModel m = make_locomotion_model(robot_description(), p);
+  LocomotionState s = make_locomotion_state(m);
+  EXPECT_EQ(params_at(m, s, kTunedWalkStimulus).goal_stiffness, p.goal_stiffness);
+  EXPECT_DOUBLE_EQ(params_at(m, s, 4.0).goal_stiffness, fast.goal_stiffness);
+  EXPECT_DOUBLE_EQ(s.params.pattern.spikes_per_unit, fast.pattern.spikes_per_unit);
 }
 
 TEST(LocomotionController, SpeedScheduleOffKeepsTheBaseAtEverySpeed) {
@@ -315,6 +359,24 @@ TEST(LocomotionController, SpeedScheduleRejectsBadEntriesByName) {
   p.speed_schedule.values[0].crawl = std::nan("");
   EXPECT_NE(message(p).find("speed_schedule.crawl." + p.speed_schedule.values[0].key + ": not finite"),
             std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.s_fast = p.speed_schedule.s_base;
+  EXPECT_NE(message(p).find("speed_schedule.s_fast"), std::string::npos) << message(p);
+  p.speed_schedule.s_fast = -1.0;
+  EXPECT_NE(message(p).find("speed_schedule.s_fast"), std::string::npos) << message(p);
+  p.speed_schedule.s_base = 0;  // the schedule off: its knots are not used
+  p.speed_schedule.s_fast = 1.0;
+  EXPECT_EQ(message(p), "accepted");
+  p = LocomotionParams{};
+  p.speed_schedule.values[0].fast = std::nan("");
+  EXPECT_NE(message(p).find("speed_schedule.fast." + p.speed_schedule.values[0].key + ": not finite"),
+            std::string::npos) << message(p);
+  p = LocomotionParams{};
+  p.speed_schedule.values = {{"goal_stiffness", 2.0, 2.0, -2.0}};
+  p.speed_schedule.s_fast = 0;
+  EXPECT_EQ(message(p), "accepted");  // no fast knot: the fast values are not used
+  p.speed_schedule.s_fast = 3.0;
+  EXPECT_NE(message(p).find("fast end: locomotion: goal_stiffness"), std::string::npos) << message(p);
 }
 
 TEST(LocomotionController, StepDoesNotAllocate) {
@@ -429,16 +491,18 @@ TEST(LocomotionConfig, ShippedFileEqualsTheDefaults) {
 
 TEST(LocomotionConfig, SpeedScheduleReadsSlowValuesAndRejectsUnscheduledKeys) {
   const LocomotionParams p = locomotion_params_from_string(
-      "speed_schedule:\n  s_crawl: 0.25\n  s_slow: 0.75\n  slow:\n    goal_damping: 0.125\n"
-      "  crawl:\n    goal_damping: 0.0625\n", "s.yaml");
+      "speed_schedule:\n  s_crawl: 0.25\n  s_slow: 0.75\n  s_fast: 3.5\n  slow:\n    goal_damping: 0.125\n"
+      "  crawl:\n    goal_damping: 0.0625\n  fast:\n    goal_damping: 0.25\n", "s.yaml");
   EXPECT_EQ(p.speed_schedule.s_crawl, 0.25);
   EXPECT_EQ(p.speed_schedule.s_slow, 0.75);
+  EXPECT_EQ(p.speed_schedule.s_fast, 3.5);
   bool found = false;
   for (const auto& v : p.speed_schedule.values) {
     if (v.key == "goal_damping") {
       found = true;
       EXPECT_EQ(v.slow, 0.125);
       EXPECT_EQ(v.crawl, 0.0625);
+      EXPECT_EQ(v.fast, 0.25);
     }
   }
   EXPECT_TRUE(found);

@@ -134,15 +134,16 @@ INSTANTIATE_TEST_SUITE_P(EachLeg, LegInjury, ::testing::Values(0u, 1u, 2u, 3u),
 
 // Th. 3.2.3.1, Fig. 3.15: the defaults over the gait_sweep scenario (S_STIM = time step / 1200,
 // 0 to 5 over 6000 steps), run as `felis sim run --motion locomotion` runs it, through the sensor models:
-// four or more of the thesis's gaits in its order (walk, amble, pace, symmetrical walk, trot),
-// each in a segment of at least 2 strides. Seeds 21 (the scenario's, tuned on) and 26 (not tuned on).
-TEST(GaitSweep, DefaultsShowFourGaitsInTheThesisOrderThroughTheSensorModels) {
+// walk, amble, pace and trot in that order (issue #5; the symmetrical walk optional), each in a
+// segment of at least 2 strides. Seeds 21 (the scenario's, tuned on) and 31 (not tuned on).
+TEST(GaitSweep, DefaultsShowWalkAmblePaceTrotInTheThesisOrderThroughTheSensorModels) {
   const auto robot = felis::robot::load_default_robot_description();
-  for (std::uint64_t seed : {21u, 26u}) {
+  for (std::uint64_t seed : {21u, 31u}) {
     felis::sim::Scenario scenario = felis::sim::load_scenario(FELIS_GAIT_SWEEP_SCENARIO);
     scenario.seed = seed;
     const auto r = felis::tools::run_scenario_walk(robot, scenario, {});
     EXPECT_FALSE(r.fell) << "seed " << seed << " fell at " << r.fell_at << " s";
+    EXPECT_EQ(felis::optimize::required_gait_order_score(r.gait, 2), 4u) << "seed " << seed << ": " << felis::gait::to_json(r.gait);
     EXPECT_GE(felis::optimize::gait_order_score(r.gait, 2), 4u) << "seed " << seed << ": " << felis::gait::to_json(r.gait);
   }
 }

@@ -105,6 +105,9 @@ struct SweepProblemOptions {
   // Only the swing-afferent weights r_16..r_23 (w_SR) and the G_STIM shape vary; r_1..r_15 (the
   // RG coupling and the force feedback) stay those of the base file.
   bool swing_only = false;
+  // The genes are instead the speed schedule's fast values (fast_end_genes(stability_genes()));
+  // the base file must have a fast knot (speed_schedule.s_fast > 0). The rhythm stays the base's.
+  bool fast_end = false;
   // > 0: also a guard episode of this many seconds at S_STIM guard_speed on rough ground
   // (terrain seed 1), whose fall adds fall_penalty, so the sweep does not cost slow walking.
   double guard_seconds = 0;
@@ -114,6 +117,7 @@ struct SweepProblemOptions {
   // disturbances (the sensor models of `felis sim run` are one).
   std::size_t repeats = 1;
   bool require_four = false;  // also score walk, amble, pace, trot in order (sweep_fitness)
+  double amble_weight = 10.0;  // with require_four: weight of amble_gap
   double repeat_amplitude = 0.005;
   // Non-empty: the ramps are this scenario file (e.g. simulation/scenarios/gait_sweep.yaml, its
   // walking provision the ramp; from, to and seconds unused) run as `felis sim run --motion
@@ -147,11 +151,16 @@ std::size_t gait_order_score(const gait::GaitAnalysis& gait, std::size_t min_str
 // The same over walk, amble, pace, trot (the symmetrical walk optional, as issue #5 words it),
 // 0..4.
 std::size_t required_gait_order_score(const gait::GaitAnalysis& gait, std::size_t min_strides);
+// How far the ramp is from an amble, continuously: among the strides from the first walk segment
+// (of min_strides) to the first pace segment after it, the least over min_strides consecutive
+// walk or amble strides of their largest mean duty factor, minus walk_duty (Hildebrand's 0.5);
+// 0 when such strides all run (an amble segment), 1 - walk_duty without a walk segment.
+double amble_gap(const gait::GaitAnalysis& gait, std::size_t min_strides, double walk_duty = 0.5);
 // (5 - gait_order_score) - distance_weight d + falls, with require_four also + (4 -
-// required_gait_order_score): lower is a longer sequence in order.
+// required_gait_order_score) + amble_weight amble_gap: lower is a longer sequence in order.
 double sweep_fitness(const std::vector<tools::EpisodeResult>& results, const SweepProblemOptions& o);
 // Genome: r_1..r_23 (as gait) and the G_STIM shape (λ_HL, η_HL, λ_FL, η_FL of Eq. 3.17), which
-// makes the swing feedback change with S_STIM.
+// makes the swing feedback change with S_STIM; or (fast_end) the speed schedule's fast values.
 Problem sweep_problem(const node::Params& base, const SweepProblemOptions& options);
 
 struct StabilityEpisode {
@@ -195,9 +204,11 @@ struct KeyGene {
 std::vector<KeyGene> stability_genes();
 // The same genes on the speed schedule's slow end (speed_schedule.slow.<key>, README reading 16
 // of services/micro/locomotion): what slow walking runs on; or on its crawl end
-// (speed_schedule.crawl.<key>, reading 18).
+// (speed_schedule.crawl.<key>, reading 18); or on its fast end (speed_schedule.fast.<key>,
+// reading 19).
 std::vector<KeyGene> slow_end_genes(std::vector<KeyGene> genes);
 std::vector<KeyGene> crawl_end_genes(std::vector<KeyGene> genes);
+std::vector<KeyGene> fast_end_genes(std::vector<KeyGene> genes);
 Problem stability_problem(const node::Params& base, const StabilityProblemOptions& options,
                           std::vector<KeyGene> genes = stability_genes());
 

@@ -46,29 +46,35 @@ enum class ServoReference : std::uint8_t {
 // the robot's cadence range, so 2 is the walk of Th. Fig. 3.15 and 1 the slow walk).
 inline constexpr double kTunedWalkStimulus = 2.0;
 
-// One scalar parameter (by its config key) with the values it takes at slow speed and crawling.
+// One scalar parameter (by its config key) with the values it takes at slow speed, crawling and
+// fast.
 struct ScheduledValue {
   std::string key;
   double slow = 0;
   double crawl = 0;
+  double fast = 0;
 };
 
 // Speed scheduling of the musculoskeletal layer on the descending drive S_STIM (README readings
-// 16, 18): at S_STIM <= s_crawl each listed parameter takes its `crawl` value, at s_slow its
-// `slow` value, at S_STIM >= s_base its base value (the LocomotionParams field), piecewise
-// linearly in S_STIM between. s_base 0: off; s_crawl 0: no crawl knot (the slow values hold
-// below s_slow).
+// 16, 18, 19): at S_STIM <= s_crawl each listed parameter takes its `crawl` value, at s_slow its
+// `slow` value, at s_base its base value (the LocomotionParams field), at S_STIM >= s_fast its
+// `fast` value, piecewise linearly in S_STIM between. s_base 0: off; s_crawl 0: no crawl knot
+// (the slow values hold below s_slow); s_fast 0: no fast knot (the base values hold above
+// s_base).
 struct SpeedSchedule {
   double s_crawl = 0.5;
   double s_slow = 1.0;
   double s_base = 2.0;
+  double s_fast = 2.5;
   std::vector<ScheduledValue> values;
 };
 // The defaults' slow end: optimized/stability_ssga_seed13.yaml (10 of 10 rough seeds at S_STIM
 // 1) with its heading hold; its keys are the schedulable set: the scalars the stability
 // optimizer tunes and the turning-rate feedback gains. The crawl values (S_STIM 0.5, a 2 s stride,
 // README reading 18): `felis optimize stability --stability-crawl-end`, seeds 61 and 62
-// (optimized/crawl_ssga_seed62.yaml).
+// (optimized/crawl_ssga_seed62.yaml). The fast values (S_STIM >= 2.5, README reading 19): `felis
+// optimize sweep --sweep-fast-end --sweep-require-four`, seeds 67 and 68
+// (optimized/sweep_fast_ssga_seed68.yaml; turn_kp, turn_ki not tuned, the base's).
 std::vector<ScheduledValue> default_slow_values();
 
 struct LocomotionParams {
@@ -119,10 +125,11 @@ struct LocomotionParams {
 // The scalar field of `params` named by a config key (rhythm.tau, reflex.hind.g_va_f,
 // muscles.hind.bfp.r_knee, goal_damping, ...); nullptr if the key names no scalar.
 double* scalar_field(LocomotionParams& params, std::string_view key);
-// The parameters at S_STIM = s_slow (at s_crawl): the base with every scheduled value put in,
-// the schedule off.
+// The parameters at S_STIM = s_slow (at s_crawl, at s_fast): the base with every scheduled value
+// put in, the schedule off.
 LocomotionParams slow_end(const LocomotionParams& params);
 LocomotionParams crawl_end(const LocomotionParams& params);
+LocomotionParams fast_end(const LocomotionParams& params);
 
 // Throws std::invalid_argument naming the offending field.
 void validate(const LocomotionParams& params);
@@ -141,10 +148,10 @@ struct LocomotionModel {
   std::vector<bool> muscle_driven;      // per joint: hip_y and knee of every leg
   double body_weight = 0;               // N
   // The speed schedule resolved to fields: byte offset of the scalar in LocomotionParams, its
-  // value at s_crawl, s_slow and s_base. Only parameters whose values differ.
+  // value at s_crawl, s_slow, s_base and s_fast. Only parameters whose values differ.
   struct ScheduledField {
     std::ptrdiff_t offset = 0;
-    double crawl = 0, slow = 0, base = 0;
+    double crawl = 0, slow = 0, base = 0, fast = 0;
   };
   std::vector<ScheduledField> scheduled;
 };
@@ -209,10 +216,12 @@ struct LocomotionState {
   double direction = 0;      // the direction applied this tick (command plus turning feedback)
   // The parameters of this tick: the model's with the speed schedule applied; `base_weight`
   // 0 at s_slow and below, 1 at s_base and above; `slow_weight` 0 at s_crawl and below, 1 at
-  // s_slow and above (1 without a crawl knot).
+  // s_slow and above (1 without a crawl knot); `fast_weight` 0 at s_base and below, 1 at s_fast
+  // and above (0 without a fast knot).
   LocomotionParams params;
   double base_weight = 1;
   double slow_weight = 1;
+  double fast_weight = 0;
   LocomotionOutputs outputs;
 };
 
