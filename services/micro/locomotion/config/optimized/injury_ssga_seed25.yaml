@@ -184,6 +184,7 @@ speed_schedule:
   s_crawl: 0.0  # added after the run: these files predate the crawl knot (README reading 18)
   s_slow: 0.5
   s_base: 1.0
+  s_fast: 0.0  # added after the run: it predates the fast knot (README reading 19)
   slow:
     pattern:
       spikes_per_unit: 19.663579608272467

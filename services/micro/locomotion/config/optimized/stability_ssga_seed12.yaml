@@ -176,3 +176,4 @@ goal_damping: 0.0035548292571760884
 # Added later: this file predates the speed schedule (README reading 16); off, it means what it did.
 speed_schedule:
   s_base: 0.0
+  s_fast: 0.0  # added after the run: it predates the fast knot (README reading 19)
