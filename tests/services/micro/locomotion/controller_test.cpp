@@ -212,6 +212,15 @@ LocomotionParams params_at(const LocomotionModel& m, LocomotionState& s, double 
   return s.params;
 }
 
+// A model of some parameters and a state, to read what the schedule gives tick by tick.
+struct ScheduleProbe {
+  explicit ScheduleProbe(const LocomotionParams& p)
+      : m(make_locomotion_model(robot_description(), p)), s(make_locomotion_state(m)) {}
+  LocomotionParams at(double speed) { return params_at(m, s, speed); }
+  LocomotionModel m;
+  LocomotionState s;
+};
+
 TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   LocomotionParams p;
   p.speed_schedule = {.s_crawl = 0.0, .s_slow = 0.5, .s_base = 1.0, .s_fast = 0.0,
@@ -220,24 +229,22 @@ TEST(LocomotionController, SpeedScheduleMovesParametersLinearlyFromSlowToBase) {
   p.reflex.hind.g_va_f = 4.0;
   p.load_share = 0.25;
   p.load_filter_time = 0;
-  const LocomotionModel m = make_locomotion_model(robot_description(), p);
-  ASSERT_EQ(m.scheduled.size(), 3u);
-  LocomotionState s = make_locomotion_state(m);
-  const auto at = [&](double speed) { return params_at(m, s, speed); };
-  const LocomotionParams slow = at(0.2);
-  EXPECT_DOUBLE_EQ(s.base_weight, 0.0);
+  ScheduleProbe probe(p);
+  ASSERT_EQ(probe.m.scheduled.size(), 3u);
+  const LocomotionParams slow = probe.at(0.2);
+  EXPECT_DOUBLE_EQ(probe.s.base_weight, 0.0);
   EXPECT_DOUBLE_EQ(slow.goal_damping, 0.3);
   EXPECT_DOUBLE_EQ(slow.reflex.hind.g_va_f, 1.0);
-  EXPECT_NEAR(s.legs[kLh].force, 0.5, 1e-12);  // F_j over the slow load share 0.5
-  const LocomotionParams mid = at(0.75);
-  EXPECT_DOUBLE_EQ(s.base_weight, 0.5);
+  EXPECT_NEAR(probe.s.legs[kLh].force, 0.5, 1e-12);  // F_j over the slow load share 0.5
+  const LocomotionParams mid = probe.at(0.75);
+  EXPECT_DOUBLE_EQ(probe.s.base_weight, 0.5);
   EXPECT_DOUBLE_EQ(mid.goal_damping, 0.2);
   EXPECT_DOUBLE_EQ(mid.reflex.hind.g_va_f, 2.5);
-  const LocomotionParams base = at(1.5);
-  EXPECT_DOUBLE_EQ(s.base_weight, 1.0);
+  const LocomotionParams base = probe.at(1.5);
+  EXPECT_DOUBLE_EQ(probe.s.base_weight, 1.0);
   EXPECT_DOUBLE_EQ(base.goal_damping, 0.1);
   EXPECT_DOUBLE_EQ(base.reflex.hind.g_va_f, 4.0);
-  EXPECT_NEAR(s.legs[kLh].force, 1.0, 1e-12);
+  EXPECT_NEAR(probe.s.legs[kLh].force, 1.0, 1e-12);
   EXPECT_EQ(base.goal_stiffness, p.goal_stiffness);  // unscheduled keys stay
 }
 
@@ -247,29 +254,24 @@ TEST(LocomotionController, SpeedScheduleCrawlKnotBlendsIntoTheSlowValuesBelowSSl
                       .values = {{"goal_damping", 0.3, 0.5}, {"turn_kp", 0.2, 0.2}}};
   p.goal_damping = 0.1;
   p.turn_kp = 0.6;
-  const LocomotionModel m = make_locomotion_model(robot_description(), p);
-  ASSERT_EQ(m.scheduled.size(), 2u);
-  LocomotionState s = make_locomotion_state(m);
-  const auto at = [&](double speed) { return params_at(m, s, speed); };
-  EXPECT_DOUBLE_EQ(at(0.25).goal_damping, 0.5);
-  EXPECT_DOUBLE_EQ(s.slow_weight, 0.0);
-  EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.2);
-  EXPECT_DOUBLE_EQ(at(0.75).goal_damping, 0.4);
-  EXPECT_DOUBLE_EQ(s.slow_weight, 0.5);
-  EXPECT_DOUBLE_EQ(s.base_weight, 0.0);
-  EXPECT_DOUBLE_EQ(at(1.0).goal_damping, 0.3);
-  EXPECT_DOUBLE_EQ(at(1.5).goal_damping, 0.2);
-  EXPECT_DOUBLE_EQ(s.base_weight, 0.5);
-  EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.4);
-  EXPECT_DOUBLE_EQ(at(3.0).goal_damping, 0.1);
+  ScheduleProbe probe(p);
+  ASSERT_EQ(probe.m.scheduled.size(), 2u);
+  EXPECT_DOUBLE_EQ(probe.at(0.25).goal_damping, 0.5);
+  EXPECT_DOUBLE_EQ(probe.s.slow_weight, 0.0);
+  EXPECT_DOUBLE_EQ(probe.s.params.turn_kp, 0.2);
+  EXPECT_DOUBLE_EQ(probe.at(0.75).goal_damping, 0.4);
+  EXPECT_DOUBLE_EQ(probe.s.slow_weight, 0.5);
+  EXPECT_DOUBLE_EQ(probe.s.base_weight, 0.0);
+  EXPECT_DOUBLE_EQ(probe.at(1.0).goal_damping, 0.3);
+  EXPECT_DOUBLE_EQ(probe.at(1.5).goal_damping, 0.2);
+  EXPECT_DOUBLE_EQ(probe.s.base_weight, 0.5);
+  EXPECT_DOUBLE_EQ(probe.s.params.turn_kp, 0.4);
+  EXPECT_DOUBLE_EQ(probe.at(3.0).goal_damping, 0.1);
   EXPECT_EQ(crawl_end(p).goal_damping, 0.5);
   EXPECT_EQ(slow_end(p).goal_damping, 0.3);
 
   p.speed_schedule.s_crawl = 0;  // no crawl knot: the slow values hold below s_slow
-  const LocomotionModel off = make_locomotion_model(robot_description(), p);
-  LocomotionState t = make_locomotion_state(off);
-  step_locomotion(off, t, standing_inputs(off, 0.25));
-  EXPECT_DOUBLE_EQ(t.params.goal_damping, 0.3);
+  EXPECT_DOUBLE_EQ(ScheduleProbe(p).at(0.25).goal_damping, 0.3);
 }
 
 TEST(LocomotionController, SpeedScheduleFastKnotBlendsFromTheBaseAboveSBase) {
@@ -278,27 +280,23 @@ TEST(LocomotionController, SpeedScheduleFastKnotBlendsFromTheBaseAboveSBase) {
                       .values = {{"goal_damping", 0.3, 0.5, 0.7}, {"turn_kp", 0.2, 0.2, 0.6}}};
   p.goal_damping = 0.1;
   p.turn_kp = 0.6;
-  const LocomotionModel m = make_locomotion_model(robot_description(), p);
-  ASSERT_EQ(m.scheduled.size(), 2u);
-  LocomotionState s = make_locomotion_state(m);
-  const auto at = [&](double speed) { return params_at(m, s, speed); };
-  EXPECT_DOUBLE_EQ(at(2.0).goal_damping, 0.1);  // exactly the base at s_base
-  EXPECT_DOUBLE_EQ(s.fast_weight, 0.0);
-  EXPECT_DOUBLE_EQ(at(3.0).goal_damping, 0.4);
-  EXPECT_DOUBLE_EQ(s.fast_weight, 0.5);
-  EXPECT_DOUBLE_EQ(s.params.turn_kp, 0.6);
-  EXPECT_DOUBLE_EQ(at(5.0).goal_damping, 0.7);
-  EXPECT_DOUBLE_EQ(s.fast_weight, 1.0);
-  EXPECT_DOUBLE_EQ(at(1.5).goal_damping, 0.2);  // below s_base the fast knot plays no part
-  EXPECT_DOUBLE_EQ(at(0.25).goal_damping, 0.5);
+  ScheduleProbe probe(p);
+  ASSERT_EQ(probe.m.scheduled.size(), 2u);
+  EXPECT_DOUBLE_EQ(probe.at(2.0).goal_damping, 0.1);  // exactly the base at s_base
+  EXPECT_DOUBLE_EQ(probe.s.fast_weight, 0.0);
+  EXPECT_DOUBLE_EQ(probe.at(3.0).goal_damping, 0.4);
+  EXPECT_DOUBLE_EQ(probe.s.fast_weight, 0.5);
+  EXPECT_DOUBLE_EQ(probe.s.params.turn_kp, 0.6);
+  EXPECT_DOUBLE_EQ(probe.at(5.0).goal_damping, 0.7);
+  EXPECT_DOUBLE_EQ(probe.s.fast_weight, 1.0);
+  EXPECT_DOUBLE_EQ(probe.at(1.5).goal_damping, 0.2);  // below s_base the fast knot plays no part
+  EXPECT_DOUBLE_EQ(probe.at(0.25).goal_damping, 0.5);
   EXPECT_EQ(fast_end(p).goal_damping, 0.7);
 
   p.speed_schedule.s_fast = 0;  // no fast knot: the base holds above s_base
-  const LocomotionModel off = make_locomotion_model(robot_description(), p);
-  LocomotionState t = make_locomotion_state(off);
-  step_locomotion(off, t, standing_inputs(off, 5.0));
-  EXPECT_DOUBLE_EQ(t.params.goal_damping, 0.1);
-  EXPECT_DOUBLE_EQ(t.fast_weight, 0.0);
+  ScheduleProbe off(p);
+  EXPECT_DOUBLE_EQ(off.at(5.0).goal_damping, 0.1);
+  EXPECT_DOUBLE_EQ(off.s.fast_weight, 0.0);
 }
 
 TEST(LocomotionController, DefaultFastKnotChangesOnlyWhatRunsAboveTheTunedWalk) {
@@ -307,11 +305,10 @@ TEST(LocomotionController, DefaultFastKnotChangesOnlyWhatRunsAboveTheTunedWalk) 
   const LocomotionParams fast = fast_end(p);
   EXPECT_NE(fast.goal_stiffness, p.goal_stiffness);
   EXPECT_NE(fast.pattern.spikes_per_unit, p.pattern.spikes_per_unit);
-  const LocomotionModel m = make_locomotion_model(robot_description(), p);
-  LocomotionState s = make_locomotion_state(m);
-  EXPECT_EQ(params_at(m, s, kTunedWalkStimulus).goal_stiffness, p.goal_stiffness);
-  EXPECT_DOUBLE_EQ(params_at(m, s, 4.0).goal_stiffness, fast.goal_stiffness);
-  EXPECT_DOUBLE_EQ(s.params.pattern.spikes_per_unit, fast.pattern.spikes_per_unit);
+  ScheduleProbe probe(p);
+  EXPECT_EQ(probe.at(kTunedWalkStimulus).goal_stiffness, p.goal_stiffness);
+  EXPECT_DOUBLE_EQ(probe.at(4.0).goal_stiffness, fast.goal_stiffness);
+  EXPECT_DOUBLE_EQ(probe.s.params.pattern.spikes_per_unit, fast.pattern.spikes_per_unit);
 }
 
 TEST(LocomotionController, SpeedScheduleOffKeepsTheBaseAtEverySpeed) {

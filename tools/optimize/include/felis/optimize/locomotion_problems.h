@@ -154,7 +154,8 @@ std::size_t required_gait_order_score(const gait::GaitAnalysis& gait, std::size_
 // How far the ramp is from an amble, continuously: among the strides from the first walk segment
 // (of min_strides) to the first pace segment after it, the least over min_strides consecutive
 // walk or amble strides of their largest mean duty factor, minus walk_duty (Hildebrand's 0.5);
-// 0 when such strides all run (an amble segment), 1 - walk_duty without a walk segment.
+// 0 once such strides amble (an amble segment), 1 - walk_duty without a walk segment or such
+// strides.
 double amble_gap(const gait::GaitAnalysis& gait, std::size_t min_strides, double walk_duty = 0.5);
 // (5 - gait_order_score) - distance_weight d + falls, with require_four also + (4 -
 // required_gait_order_score) + amble_weight amble_gap: lower is a longer sequence in order.
