@@ -105,7 +105,7 @@ void add_optimize_options(CLI::App& app, OptimizeCommand& c) {
       ->check(CLI::NonNegativeNumber);
   auto* sweep_swing_only = app.get_option("--sweep-swing-only");
   app.add_flag("--sweep-fast-end", c.sweep.fast_end,
-               "sweep: the genes are the speed schedule's fast values (speed_schedule.fast.<key>), what S_STIM >= s_fast runs on; needs s_fast > 0 in --base-params")
+               "sweep: the genes are the speed schedule's fast values (speed_schedule.fast.<key>), what S_STIM >= s_fast runs on; needs s_fast > 0 (the defaults: 2.5)")
       ->excludes(sweep_swing_only);
   app.add_flag("--sweep-guard-injuries", c.sweep.guard_injuries,
                "sweep: also a healthy 30 s walk at S_STIM 2 (>= 0.25 m/s) and each leg weakened to 40 % at 7 s (>= 60 % of its distance, heading within 0.2 rad)");

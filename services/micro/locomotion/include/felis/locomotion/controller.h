@@ -46,8 +46,8 @@ enum class ServoReference : std::uint8_t {
 // the robot's cadence range, so 2 is the walk of Th. Fig. 3.15 and 1 the slow walk).
 inline constexpr double kTunedWalkStimulus = 2.0;
 
-// One scalar parameter (by its config key) with the values it takes at slow speed, crawling and
-// fast.
+// One scalar parameter (by its config key) with the values it takes walking slowly, crawling and
+// walking fast.
 struct ScheduledValue {
   std::string key;
   double slow = 0;
