@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace felis::locomotion {
 namespace {
@@ -27,6 +28,10 @@ std::array<std::size_t, 3> reflex_partners(std::size_t i) {
 double& field_at(LocomotionParams& p, std::ptrdiff_t offset) {
   return *reinterpret_cast<double*>(reinterpret_cast<char*>(&p) + offset);
 }
+
+// The scheduled values beside the base, by their config prefix.
+constexpr std::pair<double ScheduledValue::*, const char*> kScheduleEnds[] = {
+    {&ScheduledValue::slow, "slow"}, {&ScheduledValue::crawl, "crawl"}, {&ScheduledValue::fast, "fast"}};
 
 void validate_schedule(const LocomotionParams& p) {
   const SpeedSchedule& sch = p.speed_schedule;
@@ -53,14 +58,10 @@ void validate_schedule(const LocomotionParams& p) {
     if (scalar_field(probe, v.key) == nullptr) {
       throw std::invalid_argument("locomotion: speed_schedule: " + v.key + " names no scalar parameter");
     }
-    if (!std::isfinite(v.slow)) {
-      throw std::invalid_argument("locomotion: speed_schedule.slow." + v.key + ": not finite");
-    }
-    if (!std::isfinite(v.crawl)) {
-      throw std::invalid_argument("locomotion: speed_schedule.crawl." + v.key + ": not finite");
-    }
-    if (!std::isfinite(v.fast)) {
-      throw std::invalid_argument("locomotion: speed_schedule.fast." + v.key + ": not finite");
+    for (const auto& [end, name] : kScheduleEnds) {
+      if (!std::isfinite(v.*end)) {
+        throw std::invalid_argument(std::string("locomotion: speed_schedule.") + name + "." + v.key + ": not finite");
+      }
     }
     for (std::size_t j = 0; j < k; ++j) {
       if (sch.values[j].key == v.key) {
