@@ -1,2 +1,3 @@
 add_subdirectory(micro)
+add_subdirectory(meso)
 add_subdirectory(macro)
