@@ -9,6 +9,11 @@ target_link_libraries(felis PRIVATE felis_optimize felis_bench_locomotion_core)
 # felis bench attention (bench/attention).
 target_sources(felis PRIVATE src/bench_attention_command.cpp)
 target_link_libraries(felis PRIVATE felis_bench_attention_core)
+# felis bench planner (bench/planner): execs felis_bench_planner, found next to felis or here.
+target_sources(felis PRIVATE src/bench_planner_command.cpp)
+if(TARGET felis_bench_planner)
+  target_compile_definitions(felis PRIVATE FELIS_BENCH_PLANNER_EXE="$<TARGET_FILE:felis_bench_planner>")
+endif()
 # felis dashboard: the site built from web_dashboard (target felis_dashboard_site) and its server.
 find_program(FELIS_NODE node)
 target_compile_definitions(felis PRIVATE FELIS_DASHBOARD_DIR="${CMAKE_SOURCE_DIR}/web_dashboard"

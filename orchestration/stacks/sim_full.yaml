@@ -1,7 +1,8 @@
 # The full felis stack against the Simbody plant (the main job, SPEC §10): the simulation stands in
 # for the robot's devices on /sim/hw/*, the HAL services run their sim backends, the micro-scope
-# services close the loop, the recorder writes everything to ${run_dir}/run.mcap. The simulation
-# runs in lock-step with locomotion and ends the stack when its scenario is over.
+# services close the loop, the macro planner holds the cognitive map, the recorder writes
+# everything to ${run_dir}/run.mcap. The simulation runs in lock-step with locomotion and ends the
+# stack when its scenario is over.
 name: sim_full
 search_paths:
   - ${build_dir}/orchestration/cli
@@ -13,6 +14,7 @@ search_paths:
   - ${build_dir}/hal/tof
   - ${build_dir}/services/micro/locomotion
   - ${build_dir}/services/micro/attention
+  - ${build_dir}/services/macro/planner
 services:
   - name: recorder
     executable: felis
@@ -58,6 +60,14 @@ services:
     config: sim/attention.yaml
     args: [--use-sim-time]
     depends_on: [hal_tof]
+  # The macro planner on the default scenario's terrain (sim/planner.yaml, sim/default_map.txt).
+  # Nothing publishes /macro/planner/goal or /meso/localization/pose in this stack yet, so it
+  # publishes the cognitive map and waits for a goal.
+  - name: planner
+    executable: felis_planner
+    config: sim/planner.yaml
+    args: [--use-sim-time]
+    depends_on: [recorder]
   - name: sim
     executable: felis_sim
     config: sim/sim.yaml

@@ -96,6 +96,12 @@ constexpr std::array kTopicsByLayer = {
               50.0, kNoDeadline, "odom -> base_link pose m/quaternion; twist m/s, rad/s in base_link",
               "Odometry of base_link from leg kinematics and the IMU (meso localization), continuous "
               "but drifting; /meso/localization/pose corrects it"},
+    TopicSpec{topic::kTopologicalMap, "felis.v1.TopologicalMap", Encoding::kProtobuf,
+              QosClass::kState, 0.0, kNoDeadline,
+              "node positions m and unit normals in map; confidence 0..1",
+              "Topological map from meso localization (Th. 5.1): nodes in map frame, incremental "
+              "updates; read by the macro planner. No publisher in the stack yet (the localization "
+              "service is a later issue): felis_planner reads a map file instead"},
     TopicSpec{topic::kWalkingProvision, "felis.v1.WalkingProvision", Encoding::kProtobuf,
               QosClass::kCommand, 20.0, milliseconds{250},
               "sagittal/coronal m/s and turning rad/s in base_link; S_STIM dimensionless",

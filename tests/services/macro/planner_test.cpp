@@ -170,6 +170,23 @@ TEST(Planner, ReplanningAvoidsAReportedObstacle) {
     }
 }
 
+TEST(Planner, UpdatingCostsWithinAnObstaclesReachEqualsRebuildingTheGraph) {
+  Fixture f(bumpy_grid(30, 0.2, 7, 0.06));
+  const felis::cognitive_map::ObstacleReport box{9, {3.1, 2.7}, {0.15, 0.1}};
+  f.map.report_obstacle(box);
+  EXPECT_GT(update_costs(f.graph, f.map, box.center, obstacle_reach(f.map.embodiment(), box) + f.graph.gamma_inf), 0u);
+  // The same map built with the obstacle from the start: every face and connection computed anew.
+  auto fresh_map = bumpy_grid(30, 0.2, 7, 0.06);
+  fresh_map.report_obstacle(box);
+  const Fixture fresh(std::move(fresh_map));
+  ASSERT_EQ(fresh.graph.costs.size(), f.graph.costs.size());
+  for (std::size_t k = 0; k < fresh.graph.costs.size(); ++k) ASSERT_EQ(fresh.graph.costs[k], f.graph.costs[k]) << k;
+  f.map.clear_obstacle(9);
+  update_costs(f.graph, f.map, box.center, obstacle_reach(f.map.embodiment(), box) + f.graph.gamma_inf);
+  const Fixture clean(bumpy_grid(30, 0.2, 7, 0.06));
+  for (std::size_t k = 0; k < clean.graph.costs.size(); ++k) ASSERT_EQ(clean.graph.costs[k], f.graph.costs[k]) << k;
+}
+
 TEST(Planner, ReportsNoSolutionAndInvalidEndpoints) {
   auto map = grid_map(9, 9, 0.0, 0.0, 0.5, [](double, double) { return 0.0; });
   for (std::uint32_t j = 0; j < 9; ++j)

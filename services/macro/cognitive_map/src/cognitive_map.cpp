@@ -42,6 +42,7 @@ using VertexHandle = Delaunay::Vertex_handle;
 using FaceHandle = Delaunay::Face_handle;
 
 constexpr double kDuplicateXy = 1e-3;  // m: nodes closer than this in x-y are one node
+constexpr double kInfluenceSigmas = 4.0;  // s_unp is cut beyond 4 sigma (exp(-8) of its peak)
 
 Eigen::Vector3d to_eigen(const Point& p) { return {p.x(), p.y(), p.z()}; }
 Point to_point(const Eigen::Vector2d& p) { return {p.x(), p.y(), 0.0}; }
@@ -63,6 +64,10 @@ double box_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& center, con
 }
 
 }  // namespace
+
+double obstacle_reach(const Embodiment& e, const ObstacleReport& o) {
+  return o.half_size.norm() + std::sqrt(2.0) * e.obstacle_margin + kInfluenceSigmas * e.obstacle_influence;
+}
 
 void Embodiment::validate() const {
   require_in("max_slope", max_slope, 0.0, 1.5);
@@ -91,20 +96,60 @@ struct CognitiveMap::Impl {
   std::vector<ObstacleReport> obstacles;
   std::uint64_t revision = 0;
   mutable std::mutex refresh_mutex;
-  mutable bool dirty = false;
+  mutable bool dirty = false;                          // every face needs recomputing
+  mutable std::vector<std::pair<Eigen::Vector2d, double>> dirty_regions;  // or only those near these
 
   void changed() {
     ++revision;
     dirty = true;
+  }
+  // An obstacle report or its removal changes only the faces within its reach.
+  void changed_near(const ObstacleReport& o) {
+    ++revision;
+    dirty_regions.emplace_back(o.center, obstacle_reach(embodiment, o));
   }
 
   const Entry& entry(VertexHandle v) const { return entries.at(v->info()); }
 
   void refresh() const {
     std::lock_guard lock(refresh_mutex);
-    if (!dirty) return;
-    for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) compute_face(f);
-    dirty = false;
+    if (dirty) {
+      for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) compute_face(f);
+      dirty = false;
+      dirty_regions.clear();
+      return;
+    }
+    if (dirty_regions.empty() || dt.dimension() < 2) return;
+    // Faces with a vertex within a region: a flood from the face under its centre.
+    std::vector<FaceHandle> stack;
+    std::unordered_map<const void*, bool> seen;
+    for (const auto& [center, reach] : dirty_regions) {
+      const FaceHandle start = dt.locate(to_point(center));
+      if (dt.is_infinite(start)) continue;
+      stack.assign(1, start);
+      seen.clear();
+      seen[&*start] = true;
+      while (!stack.empty()) {
+        const FaceHandle f = stack.back();
+        stack.pop_back();
+        compute_face(f);
+        for (int i = 0; i < 3; ++i) {
+          const FaceHandle g = f->neighbor(i);
+          if (dt.is_infinite(g) || seen[&*g]) continue;
+          seen[&*g] = true;
+          Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+          bool near = false;
+          for (int k = 0; k < 3; ++k) {
+            const Eigen::Vector2d v = to_eigen(g->vertex(k)->point()).head<2>();
+            near = near || (v - center).norm() <= reach;
+            centroid += v / 3.0;
+          }
+          near = near || (centroid - center).norm() <= reach;
+          if (near) stack.push_back(g);
+        }
+      }
+    }
+    dirty_regions.clear();
   }
 
   void compute_face(FaceHandle f) const {
@@ -149,6 +194,7 @@ struct CognitiveMap::Impl {
         continue;
       }
       const double dist = box_distance(centroid, o.center, half);
+      if (dist > kInfluenceSigmas * e.obstacle_influence) continue;
       d.obstacle_cost += e.obstacle_weight * std::exp(-dist * dist / (2 * e.obstacle_influence * e.obstacle_influence));
     }
     d.traversable = !blocked;
@@ -307,6 +353,12 @@ std::vector<MapNode> CognitiveMap::nodes() const {
   return out;
 }
 
+std::optional<MapNode> CognitiveMap::nearest(const Eigen::Vector2d& p) const {
+  if (impl_->dt.number_of_vertices() == 0) return std::nullopt;
+  const VertexHandle v = impl_->dt.nearest_vertex(to_point(p));
+  return impl_->entry(v).node;
+}
+
 std::uint64_t CognitiveMap::revision() const { return impl_->revision; }
 
 void CognitiveMap::report_obstacle(const ObstacleReport& obstacle) {
@@ -315,19 +367,22 @@ void CognitiveMap::report_obstacle(const ObstacleReport& obstacle) {
                                 ": centre or half-size not finite, or a negative half-size");
   auto& list = impl_->obstacles;
   const auto it = std::find_if(list.begin(), list.end(), [&](const auto& o) { return o.id == obstacle.id; });
-  if (it != list.end())
+  if (it != list.end()) {
+    impl_->changed_near(*it);
     *it = obstacle;
-  else
+  } else {
     list.push_back(obstacle);
-  impl_->changed();
+  }
+  impl_->changed_near(obstacle);
 }
 
 bool CognitiveMap::clear_obstacle(std::uint32_t id) {
   auto& list = impl_->obstacles;
   const auto it = std::find_if(list.begin(), list.end(), [&](const auto& o) { return o.id == id; });
   if (it == list.end()) return false;
+  const ObstacleReport gone = *it;
   list.erase(it);
-  impl_->changed();
+  impl_->changed_near(gone);
   return true;
 }
 
@@ -390,8 +445,20 @@ bool CognitiveMap::traversable(const Eigen::Vector2d& p) const {
   const auto& im = *impl_;
   if (im.dt.dimension() < 2) return false;
   im.refresh();
-  const FaceHandle f = im.dt.locate(to_point(p));
-  return !im.dt.is_infinite(f) && f->info().traversable;
+  Delaunay::Locate_type lt;
+  int li = 0;
+  const FaceHandle f = im.dt.locate(to_point(p), lt, li);
+  const auto usable = [&](FaceHandle g) { return !im.dt.is_infinite(g) && g->info().traversable; };
+  // On a node or an edge, the point is walkable when a face it touches is.
+  if (lt == Delaunay::VERTEX) {
+    auto c = im.dt.incident_faces(f->vertex(li)), done = c;
+    do {
+      if (usable(c)) return true;
+    } while (++c != done);
+    return false;
+  }
+  if (lt == Delaunay::EDGE) return usable(f) || usable(f->neighbor(li));
+  return usable(f);
 }
 
 std::optional<double> CognitiveMap::height(const Eigen::Vector2d& p) const {

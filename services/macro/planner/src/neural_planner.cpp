@@ -252,12 +252,14 @@ void NeuralPlanner::setup(const PlanningProblem& problem) {
   assert(problem.map && problem.graph);
   problem_ = problem;
   steps_ = connection_steps(params_, *problem.graph);
+  step_costs_ = problem.graph->costs;
   cost_version_ = problem.graph->cost_version;
 }
 
 void NeuralPlanner::clear() {
   problem_ = {};
   steps_.clear();
+  step_costs_.clear();
 }
 
 PlanResult NeuralPlanner::solve(const PlanRequest& request) {
@@ -265,9 +267,17 @@ PlanResult NeuralPlanner::solve(const PlanRequest& request) {
   PlanResult result;
   std::int64_t start = -1, goal = -1;
   if (!snap_endpoints(*problem_.graph, request, start, goal, result)) return result;
-  if (cost_version_ != problem_.graph->cost_version || steps_.size() != problem_.graph->connections()) {
-    steps_ = connection_steps(params_, *problem_.graph);
-    cost_version_ = problem_.graph->cost_version;
+  const PlanningGraph& g = *problem_.graph;
+  if (steps_.size() != g.connections()) {
+    setup(problem_);
+  } else if (cost_version_ != g.cost_version) {
+    // After update_costs(): only the connections whose cost changed need their travel steps.
+    for (std::size_t k = 0; k < steps_.size(); ++k)
+      if (g.costs[k] != step_costs_[k]) {
+        step_costs_[k] = g.costs[k];
+        steps_[k] = travel_steps(params_, g.costs[k]);
+      }
+    cost_version_ = g.cost_version;
   }
   const auto ft = forward_transmission(params_, *problem_.graph, static_cast<std::uint32_t>(start), goal, &steps_);
   result.expanded = ft.fired;

@@ -67,6 +67,7 @@ inline constexpr std::string_view kLocomotionState = "/micro/locomotion/state";
 inline constexpr std::string_view kLegInjury = "/micro/locomotion/injury";
 inline constexpr std::string_view kPose = "/meso/localization/pose";
 inline constexpr std::string_view kOdometry = "/meso/localization/odometry";
+inline constexpr std::string_view kTopologicalMap = "/meso/localization/map";
 inline constexpr std::string_view kWalkingProvision = "/meso/behavior/walking_provision";
 inline constexpr std::string_view kCognitiveMap = "/macro/cognitive_map";
 inline constexpr std::string_view kPath = "/macro/planner/path";

@@ -73,6 +73,10 @@ struct ObstacleReport {
   Eigen::Vector2d half_size = Eigen::Vector2d::Zero();  // m
 };
 
+// Distance from an obstacle report's centre beyond which it changes no cost (its footprint, the
+// margin and the s_unp Gaussian cut at 4 sigma): the radius to pass to planner::update_costs.
+double obstacle_reach(const Embodiment& embodiment, const ObstacleReport& obstacle);
+
 // A mesh edge with its attributes (felis.v1.CognitiveMap.Edge).
 struct EdgeInfo {
   std::uint32_t a = 0, b = 0;     // node ids
@@ -120,6 +124,8 @@ class CognitiveMap {
   std::size_t size() const;
   std::optional<MapNode> node(std::uint32_t id) const;
   std::vector<MapNode> nodes() const;
+  // The node nearest to p in x-y; nullopt when the map is empty.
+  std::optional<MapNode> nearest(const Eigen::Vector2d& p) const;
   // Incremented by every change (nodes, obstacles, experience).
   std::uint64_t revision() const;
 
@@ -136,7 +142,7 @@ class CognitiveMap {
   double segment_cost(const Eigen::Vector2d& p, const Eigen::Vector2d& q) const;
   // The same from a node's position (its mesh neighbourhood is the walk's start: no search).
   double segment_cost_from(std::uint32_t node_id, const Eigen::Vector2d& q) const;
-  // True when (x, y) lies on a traversable face.
+  // True when (x, y) lies on a traversable face (on a node or edge: touches one).
   bool traversable(const Eigen::Vector2d& p) const;
   // Height of the mesh surface at (x, y); nullopt outside the mesh.
   std::optional<double> height(const Eigen::Vector2d& p) const;

@@ -100,6 +100,7 @@ class NeuralPlanner : public Planner {
   NeuralPlannerParams params_;
   PlanningProblem problem_;
   std::vector<std::int64_t> steps_;   // connection_steps() of the graph at cost_version_
+  std::vector<double> step_costs_;    // the costs steps_ were computed from
   std::uint64_t cost_version_ = 0;
 };
 

@@ -1,0 +1,771 @@
+// felis_planner: the macro-scope planner service (SPEC §8), a thin shell over the cognitive map
+// (felis_cognitive_map) and the planners (felis_planner). It keeps the map from
+// /meso/localization/map (or a node file), places the micro level's obstacles on it with the
+// latest pose, and plans from the pose to the goal on events only: a new goal, an obstacle whose
+// inflated footprint crosses the current path, the robot off the path, a map change while no
+// valid path exists (or one that blocks the current path). Never on a timer.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "felis/cognitive_map/cognitive_map.h"
+#include "felis/node/node.h"
+#include "felis/planner/graph_search.h"
+#include "felis/planner/neural_planner.h"
+#include "felis/planner/planner.h"
+#include "felis/planner/planning_graph.h"
+#include "felis/v1/navigation.pb.h"
+#include "felis/v1/perception.pb.h"
+#include "felis/v1/sensors.pb.h"
+
+namespace felis::planner {
+namespace {
+
+namespace topic = registry::topic;
+namespace cm = cognitive_map;
+using namespace std::chrono_literals;
+
+constexpr const char* kMapFrame = "map";
+constexpr const char* kBaseFrame = "base_link";
+// Map node ids of LRF cells (high bit set), apart from the topological map's.
+constexpr std::uint32_t kLrfNodeIds = 0x80000000u;
+
+std::chrono::nanoseconds seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
+// A default in degrees from a struct's radians, to 0.01 deg (25, not 24.998).
+double degrees(double rad) { return std::round(rad * 180.0 / std::numbers::pi * 100.0) / 100.0; }
+
+std::optional<cm::Label> label_of(int value) {
+  if (value < 0 || value > static_cast<int>(cm::Label::kRung)) return std::nullopt;
+  return static_cast<cm::Label>(value);
+}
+
+// Node-file label: a SurfaceLabel name (safe_ground, wall, ...) or its number.
+std::optional<cm::Label> parse_label(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (text.rfind("surface_label_", 0) == 0) text = text.substr(14);
+  static const std::pair<const char*, cm::Label> names[] = {
+      {"unspecified", cm::Label::kUnspecified}, {"unknown", cm::Label::kUnknown},
+      {"safe_ground", cm::Label::kSafeGround},  {"wall", cm::Label::kWall},
+      {"obstacle", cm::Label::kObstacle},       {"object", cm::Label::kObject},
+      {"rung", cm::Label::kRung}};
+  for (const auto& [name, label] : names)
+    if (text == name) return label;
+  char* end = nullptr;
+  const long n = std::strtol(text.c_str(), &end, 10);
+  if (!text.empty() && end && *end == '\0') return label_of(static_cast<int>(n));
+  return std::nullopt;
+}
+
+// The node file of map_source height_field_file: one node a line, "id x y z [label]", blank or
+// comma separated, '#' starts a comment. Throws std::runtime_error "<file>:<line>: <problem>".
+std::vector<cm::MapNode> load_node_file(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open");
+  std::vector<cm::MapNode> nodes;
+  std::unordered_map<std::uint32_t, int> seen;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string w; fields >> w;) f.push_back(w);
+    if (f.empty()) continue;
+    const auto where = file.string() + ":" + std::to_string(number) + ": ";
+    if (f.size() < 4 || f.size() > 5)
+      throw std::runtime_error(where + "expected 'id x y z [label]', got " + std::to_string(f.size()) + " fields");
+    cm::MapNode n;
+    try {
+      std::size_t used = 0;
+      const long long id = std::stoll(f[0], &used);
+      if (used != f[0].size() || id < 0 || id > 0xffffffffLL) throw std::invalid_argument("id");
+      n.id = static_cast<std::uint32_t>(id);
+      for (int k = 0; k < 3; ++k) {
+        n.position[k] = std::stod(f[static_cast<std::size_t>(k + 1)], &used);
+        if (used != f[static_cast<std::size_t>(k + 1)].size()) throw std::invalid_argument("coordinate");
+      }
+    } catch (const std::exception&) {
+      throw std::runtime_error(where + "id must be an unsigned 32-bit integer and x y z numbers (m)");
+    }
+    if (!n.position.allFinite()) throw std::runtime_error(where + "node " + f[0] + ": position is not finite");
+    if (f.size() == 5) {
+      const auto label = parse_label(f[4]);
+      if (!label) throw std::runtime_error(where + "unknown label '" + f[4] + "' (safe_ground, wall, obstacle, ...)");
+      n.label = *label;
+    }
+    if (const auto [it, fresh] = seen.emplace(n.id, number); !fresh)
+      throw std::runtime_error(where + "node id " + f[0] + " already given at line " + std::to_string(it->second));
+    nodes.push_back(n);
+  }
+  if (nodes.size() < 3) throw std::runtime_error(file.string() + ": " + std::to_string(nodes.size()) +
+                                                 " nodes; a map needs at least 3");
+  return nodes;
+}
+
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+// True when the segment a-b meets the axis-aligned box (centre, half) (slab clipping).
+bool segment_hits_box(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& center,
+                      const Eigen::Vector2d& half) {
+  double t0 = 0, t1 = 1;
+  const Eigen::Vector2d d = b - a;
+  for (int k = 0; k < 2; ++k) {
+    const double lo = center[k] - half[k] - a[k], hi = center[k] + half[k] - a[k];
+    if (std::abs(d[k]) < 1e-15) {
+      if (lo > 0 || hi < 0) return false;
+      continue;
+    }
+    double s0 = lo / d[k], s1 = hi / d[k];
+    if (s0 > s1) std::swap(s0, s1);
+    t0 = std::max(t0, s0);
+    t1 = std::min(t1, s1);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+void set_vec(v1::Vector3* out, const Eigen::Vector3d& v) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+Eigen::Vector3d vec(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+// The frame rule of every input: the planner works in map; odom drifts and is refused by name.
+void require_frame(const std::string& what, const std::string& frame, const std::string& expected) {
+  if (frame == expected) return;
+  if (frame.empty()) throw std::invalid_argument(what + " has no header.frame_id (expected '" + expected + "')");
+  if (frame == "odom" && expected == kMapFrame)
+    throw std::invalid_argument(what + " in frame 'odom' is refused: the planner works in 'map' (odom drifts; "
+                                       "transform it into map first)");
+  throw std::invalid_argument(what + " in unknown frame '" + frame + "' (expected '" + expected + "')");
+}
+
+}  // namespace
+
+class PlannerService : public node::Node {
+ public:
+  static node::ParamSchema parameters(std::string name) {
+    using node::Range;
+    const NeuralPlannerParams n;
+    const cm::Embodiment e;
+    const PlanRequest r;
+    node::ParamSchema s(std::move(name));
+    s.add_string("planner", "neural", "Planner: the neural planner (Th. 4.2) or the Dijkstra / A* reference",
+                 {"neural", "dijkstra", "astar"});
+    s.add_double("gamma_inf", 0.0, Range::closed(0, 100), "m",
+                 "Connection range of Alg. 9 (Eq. 4.10); 0: 1.5 x the median node spacing");
+    s.add_double("snap_distance", r.snap_distance, Range::positive(), "m",
+                 "Start and goal snap to the nearest usable map node within this distance");
+    s.add_double("time_limit", std::chrono::duration<double>(r.time_limit).count(), Range::closed(0.001, 60), "s",
+                 "Wall time one plan may take");
+    s.add_double("obstacle_margin", e.obstacle_margin, Range::closed(0, 100), "m",
+                 "Added to an obstacle's half-size: the body's half-width (Embodiment::obstacle_margin)");
+    s.add_double("off_path_distance", 0.5, Range::positive(), "m",
+                 "The robot farther than this from the current path: replan from where it is");
+    s.add_double("obstacle_update_distance", 0.05, Range::positive(), "m",
+                 "An obstacle track that moved or grew less than this is not re-reported to the map");
+    s.add_double("experience_step", 0.3, Range::positive(), "m",
+                 "Every this much walked, the stretch counts as one success on the faces it crossed");
+    s.add_double("fall_tilt", 45.0, Range::closed(1, 90), "deg",
+                 "A pose tilted more than this is a fall: the stretch since the last success counts as a failure");
+    s.add_bool("lrf_sweeps", true, "Add the assembled LRF sweeps (/sensors/lrf/sweep) to the map as nodes");
+    s.add_double("lrf_cell", 0.2, Range::closed(0.02, 5), "m",
+                 "LRF points are binned into x-y cells this wide, one map node a cell (its highest point)");
+    s.add_string("map_source", "topological_map",
+                 "topological_map: /meso/localization/map; height_field_file: the nodes of map_file",
+                 {"topological_map", "height_field_file"});
+    s.add_string("map_file", "",
+                 "Node file (lines 'id x y z [label]', m, map frame) for map_source height_field_file; "
+                 "relative to the parameter file");
+    s.add_double("neural.p_psp", n.p_psp, Range::positive(), "", "P^PSP (Table 4.1)");
+    s.add_double("neural.tau_ft", n.tau_ft, Range::at_least(1), "steps", "FT PSP time constant");
+    s.add_double("neural.gamma_syn", n.gamma_syn, Range::closed(0, 1), "", "gamma_syn (Table 4.1)");
+    s.add_double("neural.gamma_ref", n.gamma_ref, Range::closed(0, 1), "", "gamma_ref (Table 4.1)");
+    s.add_double("neural.refractory", n.refractory, Range::positive(), "", "R (Table 4.1)");
+    s.add_double("neural.theta", n.theta, {0, 1, true, true}, "", "Theta, BT firing threshold (Table 4.1)");
+    s.add_double("neural.bt_weight", n.bt_weight, Range::positive(), "", "X^w of an FT connection in BT");
+    s.add_double("neural.tau_bt", n.tau_bt, Range::positive(), "steps", "BT PSP time constant");
+    s.add_double("neural.alpha_l", n.alpha_l, Range::at_least(0), "", "alpha_l (Table 4.1)");
+    s.add_double("neural.alpha_d", n.alpha_d, Range::at_least(0), "", "alpha_d (Table 4.1)");
+    s.add_double("neural.eta", n.eta, Range::at_least(0), "gamma_inf", "Pruning threshold");
+    s.add_double("neural.age_exponent", n.age_exponent, Range::closed(0, 1), "", "alpha of Eq. 4.11");
+    s.add_double("neural.initial_age", n.initial_age, Range::positive(), "", "W0 of Eq. 4.11");
+    s.add_double("neural.pruning_tolerance", n.pruning_tolerance, Range::at_least(0), "",
+                 "A shortcut may cost this fraction more than the FT path it replaces");
+    s.add_bool("neural.pruning", n.pruning, "Synaptic pruning (SP) during BT");
+    s.add_int("neural.max_steps", n.max_steps, Range::at_least(1), "steps", "FT gives up after this many steps");
+    s.add_double("embodiment.max_slope", degrees(e.max_slope), Range::closed(0, 85.9), "deg",
+                 "Steeper faces block unless their height span is below max_step");
+    s.add_double("embodiment.max_step", e.max_step, Range::closed(0, 1), "m", "Height span the legs step");
+    s.add_double("embodiment.leg_length", e.leg_length, Range::closed(1e-3, 10), "m", "Scale of roughness");
+    s.add_double("embodiment.friction", e.friction, Range::closed(1e-6, 1e6), "1/m", "s_f: flat-ground cost");
+    s.add_double("embodiment.climb_weight", e.climb_weight, Range::closed(0, 1e6), "1/m", "s_w per unit uphill grade");
+    s.add_double("embodiment.descent_weight", e.descent_weight, Range::closed(0, 1e6), "1/m",
+                 "s_w per unit downhill grade");
+    s.add_double("embodiment.roughness_weight", e.roughness_weight, Range::closed(0, 1e6), "1/m",
+                 "s_s per (RMS vertex deviation / leg length)");
+    s.add_double("embodiment.obstacle_weight", e.obstacle_weight, Range::closed(0, 1e6), "1/m",
+                 "Peak s_unp at an obstacle's edge");
+    s.add_double("embodiment.obstacle_influence", e.obstacle_influence, Range::closed(1e-6, 100), "m",
+                 "Sigma of the s_unp Gaussian outside the footprint");
+    s.add_double("embodiment.prior_successes", e.prior_successes, Range::closed(1e-6, 1e6), "",
+                 "Beta prior weight of the geometric success estimate");
+    return s;
+  }
+
+  explicit PlannerService(node::NodeOptions o) : Node(std::move(o), parameters(o.name)) {}
+
+ protected:
+  node::CallbackResult on_configure() override {
+    const auto& p = params();
+    cm::Embodiment e;
+    e.max_slope = p.get_double("embodiment.max_slope") * std::numbers::pi / 180.0;
+    e.max_step = p.get_double("embodiment.max_step");
+    e.leg_length = p.get_double("embodiment.leg_length");
+    e.friction = p.get_double("embodiment.friction");
+    e.climb_weight = p.get_double("embodiment.climb_weight");
+    e.descent_weight = p.get_double("embodiment.descent_weight");
+    e.roughness_weight = p.get_double("embodiment.roughness_weight");
+    e.obstacle_weight = p.get_double("embodiment.obstacle_weight");
+    e.obstacle_influence = p.get_double("embodiment.obstacle_influence");
+    e.obstacle_margin = p.get_double("obstacle_margin");
+    e.prior_successes = p.get_double("embodiment.prior_successes");
+    NeuralPlannerParams n;
+    const auto d = [&](const char* key) { return p.get_double(std::string("neural.") + key); };
+    n.p_psp = d("p_psp"), n.tau_ft = d("tau_ft"), n.gamma_syn = d("gamma_syn"), n.gamma_ref = d("gamma_ref");
+    n.refractory = d("refractory"), n.theta = d("theta"), n.bt_weight = d("bt_weight"), n.tau_bt = d("tau_bt");
+    n.alpha_l = d("alpha_l"), n.alpha_d = d("alpha_d"), n.eta = d("eta"), n.age_exponent = d("age_exponent");
+    n.initial_age = d("initial_age"), n.pruning_tolerance = d("pruning_tolerance");
+    n.pruning = p.get_bool("neural.pruning");
+    n.max_steps = p.get_int("neural.max_steps");
+    const std::string& kind = p.get_string("planner");
+    try {
+      map_ = cm::CognitiveMap(e);
+      if (kind == "neural")
+        planner_ = std::make_unique<NeuralPlanner>(n);
+      else
+        planner_ = std::make_unique<GraphSearchPlanner>(kind == "astar" ? GraphSearchPlanner::Kind::kAStar
+                                                                        : GraphSearchPlanner::Kind::kDijkstra);
+    } catch (const std::invalid_argument& ex) {
+      log().error("configure: {}", located(ex.what()));
+      return node::CallbackResult::kFailure;
+    }
+    graph_options_.gamma_inf = p.get_double("gamma_inf");
+    snap_distance_ = p.get_double("snap_distance");
+    time_limit_ = seconds(p.get_double("time_limit"));
+    off_path_distance_ = p.get_double("off_path_distance");
+    obstacle_update_distance_ = p.get_double("obstacle_update_distance");
+    experience_step_ = p.get_double("experience_step");
+    fall_tilt_ = p.get_double("fall_tilt") * std::numbers::pi / 180.0;
+    lrf_cell_ = p.get_double("lrf_cell");
+    walked_from_.reset();
+    fallen_ = false;
+    graph_.reset();
+    graph_stale_ = true;
+    path_ = {};
+    goal_.reset();
+    pose_.reset();
+    map_revision_in_ = 0;
+
+    from_file_ = p.get_string("map_source") == "height_field_file";
+    if (from_file_) {
+      const std::string& file = p.get_string("map_file");
+      if (file.empty()) {
+        log().error("configure: {}: map_file: required with map_source height_field_file",
+                    params().source("map_source"));
+        return node::CallbackResult::kFailure;
+      }
+      const std::filesystem::path path = resolve(file, params().source("map_file"));
+      try {
+        for (const auto& mn : load_node_file(path)) map_.upsert(mn);
+      } catch (const std::exception& ex) {
+        log().error("configure: map_file: {}", ex.what());
+        return node::CallbackResult::kFailure;
+      }
+      log().info("map: {} nodes from {}", map_.size(), path.string());
+    }
+
+    path_pub_ = create_publisher<v1::Path>(topic::kPath);
+    map_pub_ = create_publisher<v1::CognitiveMap>(topic::kCognitiveMap);
+    goal_sub_ = create_subscription<v1::Goal>(topic::kGoal, [this](const v1::Goal& m) { on_goal(m); });
+    pose_sub_ = create_subscription<v1::PoseWithCovariance>(
+        topic::kPose, [this](const v1::PoseWithCovariance& m) { on_pose(m); });
+    affordances_sub_ = create_subscription<v1::Affordances>(
+        topic::kAffordances, [this](const v1::Affordances& m) { on_affordances(m); });
+    if (p.get_bool("lrf_sweeps"))
+      sweep_sub_ = create_subscription<v1::LaserSweep>(topic::kLrfSweep,
+                                                      [this](const v1::LaserSweep& m) { on_sweep(m); });
+    if (!from_file_)
+      map_sub_ = create_subscription<v1::TopologicalMap>(
+          topic::kTopologicalMap, [this](const v1::TopologicalMap& m) { on_map(m); });
+    const double rate = registry::require_topic(topic::kCognitiveMap).nominal_rate_hz;
+    map_period_ = seconds(rate > 0 ? 1.0 / rate : 1.0);
+    housekeeping_ = create_timer("housekeeping", 250ms, [this](const node::TimerTick&) {
+      publish_map_if_due();
+      update_health();
+    });
+    log().info("planner {}, map from {}, snap {} m, off-path {} m, obstacle margin {} m", planner_->name(),
+               from_file_ ? "map_file" : std::string(topic::kTopologicalMap), snap_distance_, off_path_distance_,
+               e.obstacle_margin);
+    return node::CallbackResult::kSuccess;
+  }
+
+  node::CallbackResult on_cleanup() override {
+    goal_sub_.reset();
+    pose_sub_.reset();
+    affordances_sub_.reset();
+    map_sub_.reset();
+    sweep_sub_.reset();
+    cancel_timer(housekeeping_);
+    if (planner_) planner_->clear();
+    return node::CallbackResult::kSuccess;
+  }
+
+ private:
+  // "neural planner: theta: ..." / "embodiment: max_step: ..." -> "<file>:<line>: neural.theta: ...".
+  std::string located(const std::string& what) const {
+    for (const auto& [prefix, group] : {std::pair<std::string, std::string>{"neural planner: ", "neural."},
+                                        {"embodiment: ", "embodiment."}}) {
+      if (what.rfind(prefix, 0) != 0) continue;
+      const std::string rest = what.substr(prefix.size());
+      const auto colon = rest.find(':');
+      if (colon == std::string::npos) break;
+      std::string key = group + rest.substr(0, colon);
+      if (key == "embodiment.obstacle_margin") key = "obstacle_margin";
+      const auto keys = params().keys();
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) break;
+      return params().source(key) + ": " + key + rest.substr(colon);
+    }
+    return what;
+  }
+
+  // A relative map_file is read next to the parameter file it was written in.
+  static std::filesystem::path resolve(const std::string& file, const std::string& source) {
+    const std::filesystem::path path(file);
+    if (path.is_absolute()) return path;
+    const auto colon = source.rfind(':');
+    if (source == "default" || source == "--param" || colon == std::string::npos) return path;
+    return std::filesystem::path(source.substr(0, colon)).parent_path() / path;
+  }
+
+  void on_goal(const v1::Goal& m) {
+    require_frame("goal " + std::to_string(m.header().seq()), m.header().frame_id(), kMapFrame);
+    if (m.position_tolerance() < 0)
+      throw std::invalid_argument("goal " + std::to_string(m.header().seq()) + ": position_tolerance " +
+                                  std::to_string(m.position_tolerance()) + " m is negative");
+    goal_ = m;
+    published_for_goal_ = false;
+    path_ = {};
+    log().info("goal {}: ({:.3f}, {:.3f}) in map", m.header().seq(), m.target().position().x(),
+               m.target().position().y());
+    plan("new goal");
+  }
+
+  void on_pose(const v1::PoseWithCovariance& m) {
+    require_frame("pose", m.header().frame_id(), kMapFrame);
+    if (!m.child_frame_id().empty() && m.child_frame_id() != kBaseFrame)
+      throw std::invalid_argument("pose of child frame '" + m.child_frame_id() + "' (expected '" + kBaseFrame + "')");
+    const auto& q = m.pose().orientation();
+    const Eigen::Quaterniond rotation(q.w(), q.x(), q.y(), q.z());
+    if (rotation.norm() < 1e-6) throw std::invalid_argument("pose orientation is not a rotation (zero quaternion)");
+    const bool first = !pose_;
+    pose_ = Eigen::Isometry3d::Identity();
+    pose_->linear() = rotation.normalized().toRotationMatrix();
+    pose_->translation() = vec(m.pose().position());
+    record_experience();
+    if (!goal_) return;
+    if (first && !path_.valid) {
+      plan("first pose");
+    } else if (path_.valid) {
+      const double off = distance_to_path(pose_->translation().head<2>());
+      if (off > off_path_distance_) plan(fmt::format("robot {:.2f} m off the path", off));
+    }
+  }
+
+  void on_map(const v1::TopologicalMap& m) {
+    require_frame("topological map revision " + std::to_string(m.revision()), m.header().frame_id(), kMapFrame);
+    // A full map of a lower revision is a restarted publisher: it replaces ours.
+    const bool stale = m.incremental() ? m.revision() <= map_revision_in_ : m.revision() == map_revision_in_;
+    if (map_revision_in_ > 0 && stale) {
+      log().debug("map revision {} is not newer than {}: ignored", m.revision(), map_revision_in_);
+      return;
+    }
+    std::vector<cm::MapNode> nodes;
+    nodes.reserve(static_cast<std::size_t>(m.nodes_size()));
+    for (const auto& n : m.nodes()) {
+      const auto label = label_of(n.label());
+      if (!label)
+        throw std::invalid_argument("map revision " + std::to_string(m.revision()) + ": node " +
+                                    std::to_string(n.id()) + ": unknown label " + std::to_string(n.label()));
+      cm::MapNode mn{n.id(), vec(n.position()), vec(n.normal()), *label};
+      if (mn.normal.squaredNorm() < 1e-12) mn.normal = Eigen::Vector3d::UnitZ();
+      nodes.push_back(mn);
+    }
+    if (!m.incremental()) {
+      std::unordered_map<std::uint32_t, bool> keep;
+      for (const auto& n : nodes) keep[n.id] = true;
+      for (const auto& n : map_.nodes())
+        if (!keep.count(n.id)) map_.remove(n.id);
+    } else {
+      for (const auto id : m.removed_ids()) map_.remove(id);
+    }
+    for (const auto& n : nodes) map_.upsert(n);
+    map_revision_in_ = m.revision();
+    graph_stale_ = true;
+    log().info("map revision {}: {} nodes ({}{} removed), cognitive map revision {}", m.revision(), map_.size(),
+               m.incremental() ? "incremental, " : "full, ", m.removed_ids_size(), map_.revision());
+    if (!goal_ || !pose_) return;
+    if (!path_.valid)
+      plan("map changed, no valid path");
+    else if (!std::isfinite(path_cost(map_, path_.waypoints)))
+      plan("map change blocks the path");
+  }
+
+  void on_affordances(const v1::Affordances& m) {
+    if (m.obstacles().empty()) return;
+    require_frame("affordances", m.header().frame_id(), kBaseFrame);
+    if (!pose_) {
+      if (++unplaced_ == 1 || unplaced_ % 100 == 0)
+        log().warn("obstacles without a pose on {}: not placed on the map ({} messages so far)", topic::kPose,
+                   unplaced_);
+      return;
+    }
+    const Eigen::Matrix2d r = pose_->linear().topLeftCorner<2, 2>();
+    bool blocks_path = false;
+    std::vector<std::uint32_t> blocking;
+    for (const auto& ob : m.obstacles()) {
+      const Eigen::Vector3d size = vec(ob.size());
+      if ((size.array() < 0).any())
+        throw std::invalid_argument("obstacle " + std::to_string(ob.id()) + ": negative size");
+      const Eigen::Vector2d center = (*pose_ * vec(ob.position())).head<2>();
+      // The x-y bounding box in map of the base_link box turned by the robot's heading.
+      const Eigen::Vector2d half = r.cwiseAbs() * (0.5 * size.head<2>());
+      const auto& known = map_.obstacles();
+      const auto it = std::find_if(known.begin(), known.end(), [&](const auto& o) { return o.id == ob.id(); });
+      std::optional<cm::ObstacleReport> before;
+      if (it != known.end()) {
+        if ((it->center - center).norm() < obstacle_update_distance_ &&
+            (it->half_size - half).cwiseAbs().maxCoeff() < obstacle_update_distance_)
+          continue;
+        before = *it;
+      }
+      map_.report_obstacle({ob.id(), center, half});
+      if (graph_ && !graph_stale_) {
+        update_costs(*graph_, map_, center, influence_radius(half));
+        if (before) update_costs(*graph_, map_, before->center, influence_radius(before->half_size));
+      }
+      const Eigen::Vector2d inflated = half.array() + map_.embodiment().obstacle_margin;
+      log().info("obstacle {}: centre ({:.3f}, {:.3f}) half-size ({:.3f}, {:.3f}) m in map{}", ob.id(), center.x(),
+                 center.y(), half.x(), half.y(), before ? " (moved)" : "");
+      if (path_.valid && path_hits_box(center, inflated)) {
+        blocks_path = true;
+        blocking.push_back(ob.id());
+      }
+    }
+    if (blocks_path) plan("obstacle " + std::to_string(blocking.front()) + " on the path");
+  }
+
+  // Experience for the success estimates (Th. 4.1.1's "successful rate"): each stretch of
+  // experience_step walked upright is a success on the faces it crossed; a fall makes the stretch
+  // since the last success a failure. Costs change everywhere a little: the graph is rebuilt at the
+  // next plan.
+  void record_experience() {
+    const Eigen::Vector2d here = pose_->translation().head<2>();
+    const double tilt = std::acos(std::clamp(pose_->linear()(2, 2), -1.0, 1.0));
+    if (tilt > fall_tilt_) {
+      if (!fallen_ && walked_from_) {
+        map_.record_traversal({*walked_from_, here, false});
+        graph_stale_ = true;
+        ++falls_;
+        log().warn("fall at ({:.2f}, {:.2f}) (tilt {:.0f} deg): the stretch from ({:.2f}, {:.2f}) counts as a failure",
+                   here.x(), here.y(), tilt * 180 / std::numbers::pi, walked_from_->x(), walked_from_->y());
+      }
+      fallen_ = true;
+      walked_from_.reset();
+      return;
+    }
+    fallen_ = false;
+    if (!walked_from_) {
+      walked_from_ = here;
+    } else if ((here - *walked_from_).norm() >= experience_step_) {
+      map_.record_traversal({*walked_from_, here, true});
+      graph_stale_ = true;
+      walked_from_ = here;
+    }
+  }
+
+  // An assembled LRF sweep (base_link) into map nodes: one per lrf_cell x-y cell that no other
+  // node is already closer than half a cell to, at the cell's highest point; a cell whose points
+  // span more than max_step in height is labelled obstacle.
+  void on_sweep(const v1::LaserSweep& m) {
+    require_frame("LRF sweep", m.header().frame_id(), kBaseFrame);
+    if (!pose_ || m.points_size() < 3) return;
+    if (m.points_size() % 3 != 0)
+      throw std::invalid_argument("LRF sweep: " + std::to_string(m.points_size()) + " values is not x, y, z triples");
+    struct Cell {
+      double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();
+      Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+      int count = 0;
+    };
+    std::unordered_map<std::uint32_t, Cell> cells;
+    const auto key_of = [](long ix, long iy) {
+      return static_cast<std::uint32_t>(((ix & 0x7FFF) << 16) | (iy & 0xFFFF)) | kLrfNodeIds;
+    };
+    for (int i = 0; i + 2 < m.points_size(); i += 3) {
+      const Eigen::Vector3d p = *pose_ * Eigen::Vector3d(m.points(i), m.points(i + 1), m.points(i + 2));
+      const long ix = std::lround(std::floor(p.x() / lrf_cell_)), iy = std::lround(std::floor(p.y() / lrf_cell_));
+      Cell& c = cells[key_of(ix, iy)];
+      c.low = std::min(c.low, p.z());
+      if (p.z() > c.high) {
+        c.high = p.z();
+        c.xy = p.head<2>();
+      }
+      ++c.count;
+    }
+    int added = 0;
+    for (const auto& [id, c] : cells) {
+      if (c.count < 3) continue;
+      const auto label = c.high - c.low > map_.embodiment().max_step ? cm::Label::kObstacle : cm::Label::kSafeGround;
+      if (const auto known = map_.node(id);
+          known && known->label == label && (known->position - Eigen::Vector3d(c.xy.x(), c.xy.y(), c.high)).norm() < 0.02)
+        continue;
+      const auto near = map_.nearest(c.xy);
+      if (near && near->id != id && (near->position.head<2>() - c.xy).norm() < 0.5 * lrf_cell_) continue;
+      map_.upsert({id, {c.xy.x(), c.xy.y(), c.high}, Eigen::Vector3d::UnitZ(), label});
+      ++added;
+    }
+    if (added == 0) return;
+    graph_stale_ = true;
+    ++sweeps_;
+    log().debug("LRF sweep: {} cells into the map ({} nodes)", added, map_.size());
+    if (goal_ && path_.valid && !std::isfinite(path_cost(map_, path_.waypoints))) plan("LRF sweep blocks the path");
+  }
+
+  // The connections an obstacle can change: within its reach, widened by one connection length
+  // for the faces that straddle the reach.
+  double influence_radius(const Eigen::Vector2d& half) const {
+    return cm::obstacle_reach(map_.embodiment(), {0, Eigen::Vector2d::Zero(), half}) +
+           (graph_ ? graph_->gamma_inf : 0.0);
+  }
+
+  // The current path as walked: from where the robot was when it was planned to the last pose.
+  double distance_to_path(const Eigen::Vector2d& p) const {
+    double best = (p - path_.start).norm();
+    Eigen::Vector2d prev = path_.start;
+    for (const auto& w : path_.waypoints) {
+      best = std::min(best, segment_distance(p, prev, w.head<2>()));
+      prev = w.head<2>();
+    }
+    return best;
+  }
+
+  bool path_hits_box(const Eigen::Vector2d& center, const Eigen::Vector2d& half) const {
+    Eigen::Vector2d prev = path_.start;
+    for (const auto& w : path_.waypoints) {
+      if (segment_hits_box(prev, w.head<2>(), center, half)) return true;
+      prev = w.head<2>();
+    }
+    return false;
+  }
+
+  void plan(const std::string& reason) {
+    if (!goal_) return;
+    if (!pose_) {
+      log().info("goal {}: waiting for a pose on {}", goal_->header().seq(), topic::kPose);
+      return;
+    }
+    if (map_.size() < 3) {
+      log().info("goal {}: waiting for a map ({} nodes)", goal_->header().seq(), map_.size());
+      return;
+    }
+    if (graph_stale_ || !graph_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      graph_ = build_planning_graph(map_, graph_options_);
+      planner_->setup({&map_, &*graph_});
+      graph_stale_ = false;
+      log().info("planning graph: {} vertices, {} connections, gamma_inf {:.3f} m ({:.1f} ms)", graph_->size(),
+                 graph_->connections(), graph_->gamma_inf,
+                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    PlanRequest request;
+    request.start = pose_->translation().head<2>();
+    request.goal = Eigen::Vector2d(goal_->target().position().x(), goal_->target().position().y());
+    request.snap_distance = snap_distance_;
+    request.time_limit = time_limit_;
+    const PlanResult result = planner_->solve(request);
+    const bool replanned = published_for_goal_;
+    ++plans_;
+    if (replanned) ++replans_;
+    path_.valid = result.ok();
+    path_.start = request.start;
+    path_.waypoints = result.ok() ? result.waypoints : std::vector<Eigen::Vector3d>{};
+    last_status_ = result.status;
+
+    v1::Path msg;
+    msg.mutable_header()->set_frame_id(kMapFrame);
+    msg.set_planner(std::string(planner_->name()));
+    msg.set_goal_seq(goal_->header().seq());
+    msg.set_replanned(replanned);
+    msg.set_status(static_cast<v1::PlannerStatus>(result.status));
+    msg.set_planning_time_ns(result.time.count());
+    if (result.ok()) {
+      const auto& w = result.waypoints;
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        // Heading along the path: towards the next waypoint; the last keeps the previous one.
+        const Eigen::Vector2d dir = i + 1 < w.size() ? Eigen::Vector2d((w[i + 1] - w[i]).head<2>())
+                                    : i > 0          ? Eigen::Vector2d((w[i] - w[i - 1]).head<2>())
+                                                     : Eigen::Vector2d::UnitX();
+        const double yaw = std::atan2(dir.y(), dir.x());
+        auto* pose = msg.add_poses();
+        set_vec(pose->mutable_position(), w[i]);
+        pose->mutable_orientation()->set_z(std::sin(yaw / 2));
+        pose->mutable_orientation()->set_w(std::cos(yaw / 2));
+      }
+      for (const auto v : result.vertices) msg.add_vertex_ids(graph_->ids[v]);
+      msg.set_cost(result.cost);
+      msg.set_neurons_on_path(static_cast<std::uint32_t>(result.vertices.size()));
+    }
+    path_pub_->publish(msg);
+    published_for_goal_ = true;
+    const double ms = std::chrono::duration<double, std::milli>(result.time).count();
+    if (result.ok())
+      log().info("{} goal {} ({}): {} waypoints, cost {:.3f}, {} neurons ({} before pruning), {:.2f} ms",
+                 replanned ? "replanned" : "planned", goal_->header().seq(), reason, result.waypoints.size(),
+                 result.cost, result.vertices.size(), result.neurons_before_pruning, ms);
+    else
+      log().warn("{} goal {} ({}): {} after {:.2f} ms", replanned ? "replanned" : "planned", goal_->header().seq(),
+                 reason, to_string(result.status), ms);
+  }
+
+  void publish_map_if_due() {
+    if (map_.revision() == published_revision_ || map_.size() == 0) return;
+    const node::Time t = now();
+    if (map_published_ && t - last_map_publish_ < map_period_) return;
+    v1::CognitiveMap msg;
+    msg.mutable_header()->set_frame_id(kMapFrame);
+    std::unordered_map<std::uint32_t, std::uint32_t> index;
+    for (const auto& n : map_.nodes()) {
+      index[n.id] = static_cast<std::uint32_t>(msg.vertices_size());
+      auto* v = msg.add_vertices();
+      v->set_id(n.id);
+      set_vec(v->mutable_position(), n.position);
+      set_vec(v->mutable_normal(), n.normal);
+      v->set_label(static_cast<v1::SurfaceLabel>(n.label));
+    }
+    for (const auto& f : map_.faces())
+      for (const auto id : {f.a, f.b, f.c}) msg.add_triangles(index.at(id));
+    for (const auto& e : map_.edges()) {
+      auto* out = msg.add_edges();
+      out->set_a(index.at(e.a));
+      out->set_b(index.at(e.b));
+      out->set_cost(std::isfinite(e.cost) ? e.cost : 0.0);
+      out->set_success(e.success);
+      out->set_slope(e.slope);
+      out->set_step_height(e.step_height);
+      out->set_roughness(e.roughness);
+      out->set_traversable(e.traversable);
+    }
+    msg.set_revision(map_.revision());
+    map_pub_->publish(msg);
+    published_revision_ = map_.revision();
+    last_map_publish_ = t;
+    map_published_ = true;
+  }
+
+  void update_health() {
+    std::string text = "map " + std::to_string(map_.size()) + " nodes (revision " + std::to_string(map_.revision()) +
+                       "), " + std::to_string(map_.obstacles().size()) + " obstacles; ";
+    v1::HealthLevel level = v1::HEALTH_LEVEL_OK;
+    if (!goal_) {
+      text += "no goal";
+    } else {
+      text += "goal " + std::to_string(goal_->header().seq()) + ": ";
+      if (!pose_ || map_.size() < 3) {
+        text += !pose_ ? "waiting for a pose" : "waiting for a map";
+        level = v1::HEALTH_LEVEL_WARN;
+      } else {
+        text += std::string(to_string(last_status_));
+        if (!path_.valid) level = v1::HEALTH_LEVEL_WARN;
+      }
+    }
+    text += "; plans " + std::to_string(plans_) + " (replans " + std::to_string(replans_) + "), falls " +
+            std::to_string(falls_) + ", LRF sweeps " + std::to_string(sweeps_);
+    set_health(level, text);
+  }
+
+  struct CurrentPath {
+    bool valid = false;
+    Eigen::Vector2d start = Eigen::Vector2d::Zero();  // robot position it was planned from
+    std::vector<Eigen::Vector3d> waypoints;
+  };
+
+  cm::CognitiveMap map_;
+  std::unique_ptr<Planner> planner_;
+  GraphOptions graph_options_;
+  std::optional<PlanningGraph> graph_;
+  bool graph_stale_ = true;
+  bool from_file_ = false;
+  double snap_distance_ = 1.0;
+  std::chrono::nanoseconds time_limit_{1s};
+  double off_path_distance_ = 0.5;
+  double obstacle_update_distance_ = 0.05;
+  std::uint64_t map_revision_in_ = 0;
+
+  std::optional<v1::Goal> goal_;
+  std::optional<Eigen::Isometry3d> pose_;
+  CurrentPath path_;
+  bool published_for_goal_ = false;
+  Status last_status_ = Status::kUnspecified;
+  std::uint64_t plans_ = 0, replans_ = 0, unplaced_ = 0, falls_ = 0, sweeps_ = 0;
+  double experience_step_ = 0.3, fall_tilt_ = 0.785, lrf_cell_ = 0.2;
+  std::optional<Eigen::Vector2d> walked_from_;  // start of the stretch walked since the last success
+  bool fallen_ = false;
+
+  std::uint64_t published_revision_ = 0;
+  node::Time last_map_publish_{0};
+  node::Duration map_period_{1s};
+  bool map_published_ = false;
+
+  std::unique_ptr<Publisher<v1::Path>> path_pub_;
+  std::unique_ptr<Publisher<v1::CognitiveMap>> map_pub_;
+  std::unique_ptr<ipc::Subscriber<v1::Goal>> goal_sub_;
+  std::unique_ptr<ipc::Subscriber<v1::PoseWithCovariance>> pose_sub_;
+  std::unique_ptr<ipc::Subscriber<v1::Affordances>> affordances_sub_;
+  std::unique_ptr<ipc::Subscriber<v1::TopologicalMap>> map_sub_;
+  std::unique_ptr<ipc::Subscriber<v1::LaserSweep>> sweep_sub_;
+  node::TimerId housekeeping_{};
+};
+
+}  // namespace felis::planner
+
+int main(int argc, char** argv) {
+  return felis::node::run_node<felis::planner::PlannerService>(
+      argc, argv, "planner",
+      "Macro-scope planner service: the cognitive map (Th. 4.1) over /meso/localization/map or a node file, "
+      "obstacles from /micro/attention/affordances, and the neural planner (Th. 4.2) or Dijkstra/A* from "
+      "/meso/localization/pose to /macro/planner/goal, replanning on events");
+}

@@ -1,0 +1,173 @@
+// Leg-inertial odometry (issue #17, item 1): the `odom -> base_link` prior of the topology matcher,
+// at the control rate (5 ms), from the joint encoders, the foot board and the IMU.
+//
+//   const LegOdometry odo = make_leg_odometry(robot, params);   // throws std::invalid_argument
+//   LegOdometryState st = make_leg_odometry_state(odo);
+//   each tick:  const OdometryEstimate& e = step_leg_odometry(odo, st, inputs);
+//
+// Pure core: no IPC, no clock, no allocation per tick (the state preallocates its buffers).
+// LegOdometry holds the immutable, validated params and what is derived once from the robot
+// description (foot spheres, their links and radii, the leg chains, the IMU mount); the step takes
+// it where other cores take their params.
+//
+// Frames (REP-103/105). base_link is the description's base link (torso: x forward, y left, z up).
+// odom is world-fixed, continuous and drifting: its origin is on the ground under base_link at the
+// first tick with IMU readings (x = y = 0, z = base height above the lowest foot sphere's bottom),
+// its x axis the base's heading then, its z axis up (gravity-aligned).
+//
+// Method, per tick:
+//  - Orientation from the IMU, turned by the mount's rotation into base_link. Roll and pitch are
+//    taken absolute from the IMU's orientation (gravity-referenced, bounded error). Yaw is the
+//    gyro's yaw rate ((w_y sin roll + w_z cos roll) / cos pitch, base axes) integrated, pulled
+//    towards the IMU orientation's yaw (relative to its first value) with time constant
+//    `heading_time_constant` (a complementary filter). Why: the AHRS heading alone can jump (a
+//    magnetometer indoors), which REP-105 forbids; the gyro alone drifts with its bias without
+//    bound. The filter is continuous, follows the gyro over short times and the AHRS over long
+//    ones; 0 makes it the AHRS's yaw, infinity the gyro's integral.
+//  - Foot positions by forward kinematics (felis/robot/kinematics.h) of the joint angles: each
+//    leg's foot contact sphere centre in base_link.
+//  - Stance: a leg whose foot force is at least `stance_force` (or, with `use_touch_switch`, whose
+//    touch switch is closed). A leg contributes to the tick when it was in stance at the previous
+//    tick and at this one.
+//  - Translation: a stance foot is fixed in the world, so with R the odom orientation and p the
+//    foot in base_link, b_k + R_k p_k = b_{k-1} + R_{k-1} p_{k-1}, i.e. the base moved by
+//    R_{k-1} p_{k-1} - R_k p_k. With `rolling_contact`, the foot sphere rolls rather than pivots
+//    about its centre: its centre moves by r (dphi x z) where dphi is the tibia's rotation in odom
+//    over the tick (rolling without slip on a horizontal surface), which is added (on the plant's
+//    walk, pivoting about the centre reads the distance 10 % short). The legs'
+//    displacements are averaged, weighted by their foot force (`weight_by_force`) or equally.
+//    A leg whose displacement is more than `slip_tolerance` from the legs' component-wise median
+//    (with 3 or more legs) is taken for a slipping foot and left out.
+//  - No leg in stance twice in a row (a flight phase, a foot board dropout, lifted robot): the
+//    position is held and its covariance grows by `unsupported_variance_rate` per second.
+//  - Twist in base_link: linear velocity from the stance feet's velocities (the leg Jacobian times
+//    the joint velocities, v = -(J qdot + w x p)), when joint velocities are given, else the
+//    translation step over dt; angular velocity the gyro's, in base axes.
+//  - Covariance over (x, y, z, rot x, rot y, rot z) in odom, the rotation a small angle about the
+//    odom axes applied on the left (the convention of MatcherParams' prior): propagated with the
+//    heading error's effect on the step (F = [I, -[db]x; 0, I]), plus per step the variances per
+//    metre travelled along the base's x, y, z axes (rotated by the yaw), `yaw_variance_per_radian`
+//    per radian turned and `yaw_variance_per_second` per second (gyro bias). Roll and pitch are
+//    absolute: their variance is `tilt_variance`, uncorrelated.
+//  - An IMU dropout (imu_valid false) holds the last orientation and rates; yaw variance grows.
+//
+// The defaults were chosen on the plant's straight walk, seeds 1-3, and judged on seed 101
+// (tests/services/meso/leg_odometry_plant_test.cpp has the figures).
+//
+// Units SI: m, rad, s, N.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "felis/robot/robot_description.h"
+
+namespace felis::localization {
+
+inline constexpr std::size_t kOdometryLegs = 4;  // the description's legs(): lf, rf, lh, rh
+
+struct LegOdometryParams {
+  // N, foot force at or above which a leg is in stance: about a sixth of the 59 N body weight;
+  // lighter-loaded feet slip, and above 15 N the trot's support phases start to go unseen.
+  double stance_force = 10.0;
+  bool use_touch_switch = false;   // a closed touch switch also means stance (hooked on a rung)
+  bool weight_by_force = true;     // average the legs' steps by foot force, else equally
+  bool rolling_contact = true;     // the foot sphere rolls on the ground (see above)
+  double slip_tolerance = 0.002;   // m per tick, from the legs' median step; infinity: no rejection
+  double heading_time_constant = 1.0;  // s, gyro over shorter times, AHRS yaw over longer ones
+  double max_dt = 0.1;             // s, a larger gap (or a non-increasing stamp) integrates nothing
+  // Covariance growth.
+  double longitudinal_variance_per_metre = 4e-4;  // m^2 per m travelled, along base x
+  double lateral_variance_per_metre = 4e-4;       // m^2 per m, along base y
+  double vertical_variance_per_metre = 1e-4;      // m^2 per m, along base z
+  double yaw_variance_per_radian = 1e-3;          // rad^2 per rad turned
+  double yaw_variance_per_second = 1e-6;          // rad^2 per s (gyro bias, AHRS heading error)
+  double tilt_variance = 1e-4;                    // rad^2, roll and pitch (absolute, from the IMU)
+  double unsupported_variance_rate = 0.01;        // m^2 per s per axis, while no leg supports
+  double linear_velocity_variance = 0.0025;       // (m/s)^2, twist covariance
+  double angular_velocity_variance = 1e-4;        // (rad/s)^2, twist covariance
+
+  // Throws std::invalid_argument "leg_odometry.<field>: <rule> (got <value>)".
+  void validate() const;
+};
+
+// One control tick of readings. Joint arrays in robot().joints() order, feet in robot().legs().
+struct LegOdometryInputs {
+  double stamp = 0;                           // s
+  std::span<const double> joint_positions;    // rad, one per joint
+  std::span<const double> joint_velocities;   // rad/s, one per joint, or empty
+  std::array<double, kOdometryLegs> foot_force{};  // N, as the foot board reports it
+  std::array<bool, kOdometryLegs> foot_touch{};
+  bool feet_valid = true;                     // false: a foot board dropout (no stance)
+  Eigen::Quaterniond imu_orientation = Eigen::Quaterniond::Identity();  // imu_link in a gravity-aligned frame
+  Eigen::Vector3d imu_angular_velocity = Eigen::Vector3d::Zero();       // rad/s, imu_link axes
+  bool imu_valid = true;                      // false: an IMU dropout
+};
+
+using OdometryCovariance = Eigen::Matrix<double, 6, 6>;
+
+struct OdometryEstimate {
+  double stamp = 0;                                                 // s
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // m, base_link origin in odom
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // base_link in odom
+  OdometryCovariance pose_covariance = OdometryCovariance::Zero();  // see the header comment
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();        // m/s, base_link axes
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();       // rad/s, base_link axes
+  OdometryCovariance twist_covariance = OdometryCovariance::Zero();
+  std::array<bool, kOdometryLegs> stance{};  // legs in stance at this tick
+  int supporting_legs = 0;   // legs that moved the estimate this tick (stance twice, not slipping)
+  int rejected_legs = 0;     // stance legs left out as slipping
+  double distance = 0;       // m, path length of the estimate since the first tick
+  double turned = 0;         // rad, integral of |yaw rate| since the first tick
+};
+
+// The robot-derived part, built once.
+struct LegOdometry {
+  LegOdometryParams params;
+  const robot::RobotDescription* robot = nullptr;  // must outlive this
+  struct LegChain {
+    int contact = -1;       // foot contact sphere index
+    int link = -1;          // the link carrying it
+    double radius = 0;      // m
+    std::vector<int> joints;  // joints from the base to the foot link
+  };
+  std::array<LegChain, kOdometryLegs> legs;
+  Eigen::Matrix3d imu_in_base = Eigen::Matrix3d::Identity();  // imu_link axes in base_link
+};
+
+// Validates params; throws std::invalid_argument for bad params or a description without four
+// legs with feet.
+LegOdometry make_leg_odometry(const robot::RobotDescription& robot, const LegOdometryParams& params);
+
+struct LegOdometryState {
+  bool initialized = false;
+  double stamp = 0;                                               // s, last tick
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();             // m, odom
+  double roll = 0, pitch = 0, yaw = 0;                            // rad, base_link in odom (ZYX)
+  double ahrs_yaw0 = 0;                                           // rad, the IMU's yaw at the first tick
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();     // rad/s, base axes, last good
+  std::array<bool, kOdometryLegs> stance{};                       // last tick
+  std::array<Eigen::Vector3d, kOdometryLegs> foot{};              // m, base_link, last tick
+  std::array<Eigen::Matrix3d, kOdometryLegs> foot_link{};         // foot links' rotation in odom, last tick
+  OdometryCovariance covariance = OdometryCovariance::Zero();
+  double distance = 0, turned = 0;
+  // Scratch, sized at construction.
+  std::vector<double> q;
+  std::vector<Eigen::Isometry3d> poses;
+  OdometryEstimate estimate;
+};
+
+LegOdometryState make_leg_odometry_state(const LegOdometry& odometry);
+
+// One tick. Throws std::invalid_argument if the joint arrays do not have one entry per joint.
+const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdometryState& state,
+                                          const LegOdometryInputs& inputs);
+
+}  // namespace felis::localization
