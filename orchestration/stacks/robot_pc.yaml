@@ -12,6 +12,7 @@ search_paths:
   - ${build_dir}/hal/foot
   - ${build_dir}/hal/lrf
   - ${build_dir}/services/micro/locomotion
+  - ${build_dir}/services/meso/localization
 services:
   - name: recorder
     executable: felis
@@ -41,5 +42,12 @@ services:
   - name: locomotion
     executable: felis_locomotion
     config: robot/locomotion.yaml
+    depends_on: [hal_dynamixel, hal_imu, hal_foot]
+    restart: {policy: always, max_restarts: 10, backoff_initial_s: 0.05}
+  # Meso localization on its defaults (services/meso/SERVICE.md). Without the ToF head there is no
+  # attention service here, hence no topology: it publishes the leg-inertial odometry, and the pose
+  # is that odometry (map = odom) until a topology source joins.
+  - name: localization
+    executable: felis_localization
     depends_on: [hal_dynamixel, hal_imu, hal_foot]
     restart: {policy: always, max_restarts: 10, backoff_initial_s: 0.05}

@@ -14,6 +14,7 @@ search_paths:
   - ${build_dir}/hal/tof
   - ${build_dir}/services/micro/locomotion
   - ${build_dir}/services/micro/attention
+  - ${build_dir}/services/meso/localization
   - ${build_dir}/services/macro/planner
 services:
   - name: recorder
@@ -60,9 +61,15 @@ services:
     config: sim/attention.yaml
     args: [--use-sim-time]
     depends_on: [hal_tof]
-  # The macro planner on the default scenario's terrain (sim/planner.yaml, sim/default_map.txt).
-  # Nothing publishes /macro/planner/goal or /meso/localization/pose in this stack yet, so it
-  # publishes the cognitive map and waits for a goal.
+  # Meso localization: odometry from the HAL's joint states, IMU and feet, corrected by the topology.
+  - name: localization
+    executable: felis_localization
+    config: sim/localization.yaml
+    args: [--use-sim-time]
+    depends_on: [hal_dynamixel, hal_imu, hal_foot, attention]
+  # The macro planner on the default scenario's terrain (sim/planner.yaml, sim/default_map.txt),
+  # placed by /meso/localization/pose. Nothing publishes /macro/planner/goal in this stack yet, so
+  # it publishes the cognitive map and waits for a goal.
   - name: planner
     executable: felis_planner
     config: sim/planner.yaml
@@ -73,7 +80,7 @@ services:
     config: sim/sim.yaml
     args: [--param, "scenario=${stack_dir}/../../simulation/scenarios/default.yaml",
            --param, "result_file=${run_dir}/result.json", --param, "start_delay=1.0"]
-    depends_on: [locomotion, hal_lrf, attention]
+    depends_on: [locomotion, hal_lrf, attention, localization]
     ends_stack: true
     restart: {policy: never}
     heartbeat_timeout_s: 10

@@ -186,7 +186,7 @@ class PlannerService : public node::Node {
                  "Added to an obstacle's half-size: the body's half-width (Embodiment::obstacle_margin)");
     s.add_double("off_path_distance", 0.5, Range::positive(), "m",
                  "The robot farther than this from the current path: replan from where it is");
-    s.add_double("obstacle_update_distance", 0.05, Range::positive(), "m",
+    s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
                  "An obstacle track that moved or grew less than this is not re-reported to the map");
     s.add_double("experience_step", 0.3, Range::positive(), "m",
                  "Every this much walked, the stretch counts as one success on the faces it crossed");
@@ -479,8 +479,10 @@ class PlannerService : public node::Node {
         if (before) update_costs(*graph_, map_, before->center, influence_radius(before->half_size));
       }
       const Eigen::Vector2d inflated = half.array() + map_.embodiment().obstacle_margin;
-      log().info("obstacle {}: centre ({:.3f}, {:.3f}) half-size ({:.3f}, {:.3f}) m in map{}", ob.id(), center.x(),
-                 center.y(), half.x(), half.y(), before ? " (moved)" : "");
+      // A new obstacle is news; a track's drift is not.
+      log().log(before ? spdlog::level::debug : spdlog::level::info,
+                "obstacle {}: centre ({:.3f}, {:.3f}) half-size ({:.3f}, {:.3f}) m in map{}", ob.id(), center.x(),
+                center.y(), half.x(), half.y(), before ? " (moved)" : "");
       if (path_.valid && path_hits_box(center, inflated)) {
         blocks_path = true;
         blocking.push_back(ob.id());

@@ -21,8 +21,8 @@
 //     free); the update is confined to the constrained directions, the prior holds in the others,
 //     and the covariance there is the prior's.
 //  5. Insertion (Th. 5.1.2.3): a confident node within `merge_distance` of a matched map node with
-//     a similar normal is merged into it (observation-weighted mean of position and normal, label
-//     by majority of the last observations); others become new map nodes. A map node's confidence
+//     a similar normal is merged into it (observation-weighted mean of position and normal, the
+//     latest non-zero label); others become new map nodes. A map node's confidence
 //     is 1 - exp(-observations / `confidence_observations`).
 #pragma once
 

@@ -1,0 +1,49 @@
+# felis_localization against the simulation (run with --use-sim-time): leg-inertial odometry at the
+# control rate (one tick per /sensors/joint_states, 200 Hz), corrected by the topology of
+# felis_attention (15 Hz). The attention's region of interest (sim/attention.yaml) keeps its nodes on
+# the ground ahead of the legs: on open ground the match constrains z, roll and pitch only, and x, y
+# and yaw follow the odometry (health: "constrained [z roll pitch]"); walls and obstacles in view
+# constrain the rest. The values are the defaults (services/meso/SERVICE.md lists every key).
+robot_description: ""     # the default felis_cat.yaml
+odometry_rate: 50.0        # Hz, /meso/localization/odometry (the registry's rate)
+pose_rate: 10.0            # Hz, poses between topology frames
+map_period: 1.0            # s
+full_map_every: 10         # every 10th map publication is the full map
+max_map_nodes: 100000
+odometry_buffer: 2.0       # s of odometry poses for the frames' priors
+max_prior_gap: 0.1         # s
+imu_timeout: 0.1           # s
+feet_timeout: 0.1          # s
+use_joint_velocities: true
+matcher:
+  stable_frames: 3
+  stable_angle: 0.1745     # rad (10 deg)
+  stable_distance: 0.05    # m
+  match_radius: 0.25       # m
+  normal_angle: 0.349      # rad (20 deg)
+  max_iterations: 20
+  converged_translation: 1.0e-5  # m
+  converged_rotation: 1.0e-5     # rad
+  degenerate_ratio: 1.0e-3
+  min_matches: 6
+  merge_distance: 0.06     # m
+  confidence_observations: 5.0
+  residual_floor: 0.005    # m
+  max_range: 4.0           # m
+odometry:
+  stance_force: 10.0       # N
+  use_touch_switch: false
+  weight_by_force: true
+  rolling_contact: true
+  slip_tolerance: 0.002    # m per tick (0: no rejection)
+  heading_time_constant: 1.0  # s
+  max_dt: 0.1              # s
+  longitudinal_variance_per_metre: 4.0e-4  # m^2 per m
+  lateral_variance_per_metre: 4.0e-4       # m^2 per m
+  vertical_variance_per_metre: 1.0e-4      # m^2 per m
+  yaw_variance_per_radian: 1.0e-3          # rad^2 per rad
+  yaw_variance_per_second: 1.0e-6          # rad^2 per s
+  tilt_variance: 1.0e-4                    # rad^2
+  unsupported_variance_rate: 0.01          # m^2 per s
+  linear_velocity_variance: 0.0025         # (m/s)^2
+  angular_velocity_variance: 1.0e-4        # (rad/s)^2
