@@ -1,2 +1,2 @@
 # Tests of the benchmarks under bench/ (mirrors bench/CMakeLists.txt).
-felis_add_parts(dynamixel tof attention locomotion planner)
+felis_add_parts(dynamixel tof attention locomotion planner localization)

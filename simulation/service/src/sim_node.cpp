@@ -14,6 +14,7 @@
 #include "felis/node/node.h"
 #include "felis/sim/messages.h"
 #include "felis/sim/runner.h"
+#include "felis/v1/navigation.pb.h"
 
 #ifndef FELIS_SCENARIO_DIR
 #define FELIS_SCENARIO_DIR "simulation/scenarios"
@@ -57,6 +58,9 @@ class SimulationNode : public node::Node {
     s.add_bool("lrf", true, "Simulate the two LRFs (/sim/hw/lrf/*/scan)");
     s.add_int("ground_truth_every", 1, node::Range::closed(1, 1000), "periods", "Publish /sim/ground_truth every N periods");
     s.add_bool("exit_on_end", true, "Shut the node down when the scenario's duration is over");
+    s.add_bool("publish_goal", true,
+               "Publish the scenario's goal on /macro/planner/goal (frame map: the world frame, which is the "
+               "localization's map frame when the robot starts at the origin facing +x)");
     s.add_string("result_file", "", "Also write the outcome as JSON to this file (empty: no file)");
     s.add_double("progress_every", 10.0, node::Range::closed(0, 3600), "s",
                  "Log a progress line (time, base position, real-time factor) every this much simulated time (0: never)");
@@ -96,6 +100,7 @@ class SimulationNode : public node::Node {
     truth_pub_ = create_publisher<v1::GroundTruth>(kGroundTruth);
     events_pub_ = create_publisher<v1::SystemEvent>(kEvents);
     result_pub_ = create_publisher<v1::ScenarioResult>(kScenarioResult);
+    if (p.get_bool("publish_goal") && run_->scenario().goal) goal_pub_ = create_publisher<v1::Goal>(kGoal);
     tof_pub_ = std::make_unique<ipc::FramePublisher<ipc::PointCloudFrame>>(participant(), registry::require_topic(kSimTofFrames));
     // Goals go straight from the middleware thread to the simulation loop (no executor hop:
     // in lock-step every microsecond of the round trip is simulation time lost).
@@ -112,6 +117,18 @@ class SimulationNode : public node::Node {
   }
 
   node::CallbackResult on_activate() override {
+    // The scenario's goal is the operator's for the planner (state QoS: late joiners get it).
+    if (goal_pub_) {
+      const auto& g = *run_->scenario().goal;
+      v1::Goal goal;
+      goal.mutable_header()->set_frame_id("map");
+      goal.mutable_target()->mutable_position()->set_x(g.x);
+      goal.mutable_target()->mutable_position()->set_y(g.y);
+      goal.mutable_target()->mutable_position()->set_z(g.z.value_or(0.0));
+      goal.mutable_target()->mutable_orientation()->set_w(1.0);
+      goal.set_position_tolerance(g.tolerance);
+      goal_pub_->publish(goal);
+    }
     loop_ = std::jthread([this](std::stop_token stop) { simulate(stop); });
     return node::CallbackResult::kSuccess;
   }
@@ -323,6 +340,7 @@ class SimulationNode : public node::Node {
   std::unique_ptr<Publisher<v1::GroundTruth>> truth_pub_;
   std::unique_ptr<Publisher<v1::SystemEvent>> events_pub_;
   std::unique_ptr<Publisher<v1::ScenarioResult>> result_pub_;
+  std::unique_ptr<Publisher<v1::Goal>> goal_pub_;
   std::unique_ptr<ipc::FramePublisher<ipc::PointCloudFrame>> tof_pub_;
   std::uint64_t tof_seq_ = 0;
   std::unique_ptr<ipc::Subscriber<v1::JointCommand>> command_sub_;

@@ -303,4 +303,88 @@ World ladder_world(const LadderParams& p) {
   return w;
 }
 
+World rooms_world(const RoomsParams& p) {
+  constexpr const char* what = "rooms_world";
+  check_range(what, "room_size", p.room_size, 1.5, 20.0);
+  check_range(what, "corridor_length", p.corridor_length, 0.5, 50.0);
+  check_range(what, "corridor_width", p.corridor_width, 0.5, p.room_size - 0.4);
+  check_range(what, "wall_height", p.wall_height, 0.2, 5.0);
+  check_range(what, "wall_thickness", p.wall_thickness, 0.01, 1.0);
+  World w;
+  w.name = "rooms";
+  const double h = 0.5 * p.room_size, t = p.wall_thickness, pitch = p.room_size + p.corridor_length;
+  const double half_door = 0.5 * p.corridor_width;
+  // A wall along x (axis 0) or y (axis 1) over [a, b] of that axis, its inner face at `offset`
+  // of the other axis, the wall lying on the side `outward` (+1 or -1) of that face.
+  const auto wall = [&](const std::string& name, int axis, double a, double b, double offset, double outward) {
+    if (b - a < 1e-6) return;
+    Box box;
+    box.name = name;
+    const double across = offset + outward * 0.5 * t;
+    box.size = axis == 0 ? Eigen::Vector3d(b - a, t, p.wall_height) : Eigen::Vector3d(t, b - a, p.wall_height);
+    box.pose.translation() = axis == 0 ? Eigen::Vector3d(0.5 * (a + b), across, 0.5 * p.wall_height)
+                                       : Eigen::Vector3d(across, 0.5 * (a + b), 0.5 * p.wall_height);
+    w.boxes.push_back(box);
+  };
+  const std::array<Eigen::Vector2d, 4> centre = {Eigen::Vector2d(0, 0), Eigen::Vector2d(pitch, 0),
+                                                 Eigen::Vector2d(pitch, pitch), Eigen::Vector2d(0, pitch)};
+  // Doorways of each room: side 0 = +x, 1 = +y, 2 = -x, 3 = -y. Room k opens towards k+1 and k-1.
+  const std::array<std::array<bool, 4>, 4> door = {{{true, true, false, false},
+                                                    {false, true, true, false},
+                                                    {false, false, true, true},
+                                                    {true, false, false, true}}};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d c = centre[static_cast<std::size_t>(k)];
+    const std::string room = "room" + std::to_string(k) + "_wall";
+    for (int side = 0; side < 4; ++side) {
+      const int axis = side % 2 == 0 ? 1 : 0;  // +-x sides run along y
+      const double sign = side < 2 ? 1.0 : -1.0;
+      const double face = (axis == 1 ? c.x() : c.y()) + sign * h;
+      const double along = axis == 1 ? c.y() : c.x();
+      // Corners are closed by extending the walls along y by the thickness.
+      const double ext = axis == 1 ? t : 0.0;
+      const std::string name = room + std::to_string(side);
+      if (door[static_cast<std::size_t>(k)][static_cast<std::size_t>(side)]) {
+        wall(name + "a", axis, along - h - ext, along - half_door, face, sign);
+        wall(name + "b", axis, along + half_door, along + h + ext, face, sign);
+      } else {
+        wall(name, axis, along - h - ext, along + h + ext, face, sign);
+      }
+    }
+  }
+  // Corridor k joins room k and room k+1.
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d a = centre[static_cast<std::size_t>(k)], b = centre[static_cast<std::size_t>((k + 1) % 4)];
+    const int axis = std::abs(b.x() - a.x()) > 1e-9 ? 0 : 1;
+    const double lo = std::min(a[axis], b[axis]) + h, hi = std::max(a[axis], b[axis]) - h;
+    const double mid = a[1 - axis];
+    const std::string name = "corridor" + std::to_string(k) + "_wall";
+    wall(name + "0", axis, lo, hi, mid + half_door, 1.0);
+    wall(name + "1", axis, lo, hi, mid - half_door, -1.0);
+  }
+  if (p.obstacles) {
+    // Sizes and spots (relative to the room centre, pushed towards the outer corners of the
+    // ring so the loop through the centre stays clear) vary by room.
+    const std::array<Eigen::Vector3d, 4> size_a = {Eigen::Vector3d(0.5, 0.4, 0.3), Eigen::Vector3d(0.3, 0.3, 0.6),
+                                                   Eigen::Vector3d(0.7, 0.25, 0.2), Eigen::Vector3d(0.4, 0.4, 0.45)};
+    const std::array<Eigen::Vector3d, 4> size_b = {Eigen::Vector3d(0.25, 0.6, 0.5), Eigen::Vector3d(0.6, 0.4, 0.25),
+                                                   Eigen::Vector3d(0.35, 0.35, 0.7), Eigen::Vector3d(0.5, 0.2, 0.35)};
+    const std::array<double, 4> yaw = {0.3, -0.5, 0.9, 0.1};
+    for (int k = 0; k < 4; ++k) {
+      const auto ku = static_cast<std::size_t>(k);
+      const Eigen::Vector2d c = centre[ku];
+      // Outward of the ring: away from the ring's centre (pitch/2, pitch/2).
+      const Eigen::Vector2d out(c.x() < 0.5 * pitch ? -1.0 : 1.0, c.y() < 0.5 * pitch ? -1.0 : 1.0);
+      const double d = 0.62 * h;
+      w.boxes.push_back(place_on_ground(w.ground, "room" + std::to_string(k) + "_box_a", size_a[ku],
+                                        c.x() + out.x() * d, c.y() + out.y() * d, yaw[ku]));
+      // The second one near the corner between the room's two walls without doorways, off the
+      // centre line on the side of the closed wall.
+      w.boxes.push_back(place_on_ground(w.ground, "room" + std::to_string(k) + "_box_b", size_b[ku],
+                                        c.x() + out.x() * d, c.y() - out.y() * 0.1 * h, -yaw[ku]));
+    }
+  }
+  return w;
+}
+
 }  // namespace felis::sim

@@ -18,6 +18,7 @@
 #include "felis/registry/topic_registry.h"
 #include "felis/robot/robot_description.h"
 #include "felis/v1/actuation.pb.h"
+#include "felis/v1/navigation.pb.h"
 #include "felis/v1/sensors.pb.h"
 #include "felis/v1/simulation.pb.h"
 #include "felis/v1/system.pb.h"
@@ -41,6 +42,7 @@ std::filesystem::path scenario_file() {
 seed: 7
 duration: 1.5
 world: {kind: rough, amplitude: 0.02}
+goal: {x: 2.5, y: -0.5, tolerance: 0.4}
 events:
   - {at: 0.5, kind: obstacle_appears, box: cuboid_200x100x50, pose: {x: 0.8, y: 0}}
   - {at: 1.0, kind: leg_injured, leg: rh, mode: weak, factor: 0.5}
@@ -56,6 +58,7 @@ struct Recorded {
   std::vector<std::string> events;
   std::optional<v1::ScenarioResult> result;
   std::uint32_t tof_mask = 0;
+  std::vector<v1::Goal> goals;
 };
 
 // Listens to everything the service publishes; when `controller` is set it answers each joint
@@ -92,6 +95,11 @@ class Harness {
                   std::lock_guard lock(m_);
                   rec_.result = r;
                 }),
+        goal_(p_, registry::require_topic(topic::kGoal),
+              [this](const v1::Goal& g, const ipc::SampleMeta&) {
+                std::lock_guard lock(m_);
+                rec_.goals.push_back(g);
+              }),
         tof_(p_, registry::require_topic(topic::kSimTofFrames),
              [this](const ipc::PointCloudFrame& f, const ipc::SampleMeta&) {
                std::lock_guard lock(m_);
@@ -152,6 +160,7 @@ class Harness {
   ipc::Subscriber<v1::Clock> clock_;
   ipc::Subscriber<v1::SystemEvent> events_;
   ipc::Subscriber<v1::ScenarioResult> result_;
+  ipc::Subscriber<v1::Goal> goal_;
   ipc::FrameSubscriber<ipc::PointCloudFrame> tof_;
   std::mutex m_;
   Recorded rec_;
@@ -213,6 +222,12 @@ TEST(SimService, HeadlessPublishesEveryDeviceAtItsRateWithEventsAndOutcome) {
   ASSERT_EQ(r.result->criteria_size(), 1);
   EXPECT_EQ(r.result->criteria(0).name(), "no_fall");
   EXPECT_EQ(r.result->events_size(), 2);
+  // The scenario's goal for the planner, once, in map.
+  ASSERT_EQ(r.goals.size(), 1u);
+  EXPECT_EQ(r.goals[0].header().frame_id(), "map");
+  EXPECT_DOUBLE_EQ(r.goals[0].target().position().x(), 2.5);
+  EXPECT_DOUBLE_EQ(r.goals[0].target().position().y(), -0.5);
+  EXPECT_DOUBLE_EQ(r.goals[0].position_tolerance(), 0.4);
 }
 
 TEST(SimService, ABadScenarioIsRefusedWithItsFileAndLine) {

@@ -564,7 +564,11 @@ class PlannerService : public node::Node {
     graph_stale_ = true;
     ++sweeps_;
     log().debug("LRF sweep: {} cells into the map ({} nodes)", added, map_.size());
-    if (goal_ && path_.valid && !std::isfinite(path_cost(map_, path_.waypoints))) plan("LRF sweep blocks the path");
+    if (!goal_) return;
+    if (!path_.valid)
+      plan("LRF sweep, no valid path");
+    else if (!std::isfinite(path_cost(map_, path_.waypoints)))
+      plan("LRF sweep blocks the path");
   }
 
   // The connections an obstacle can change: within its reach, widened by one connection length

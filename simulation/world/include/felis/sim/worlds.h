@@ -108,4 +108,20 @@ struct LadderParams {
 };
 World ladder_world(const LadderParams& params = {});
 
+// Rooms joined by corridors (Th. 5.1.3, the localization benchmark): a ring of 2 x 2 square rooms
+// on flat ground, room k centred at (0, 0), (pitch, 0), (pitch, pitch), (0, pitch) with pitch =
+// room_size + corridor_length, each joined to the next by a straight corridor through doorways as
+// wide as the corridor, so the centres form a closed loop of 4 * pitch (28 m by default) starting
+// at the origin heading +x. Walls are boxes `wall_height` high; every room has two obstacle boxes
+// placed off the loop (near its outer corners, different sizes per room so rooms differ).
+struct RoomsParams {
+  double room_size = 3.0;         // m, inner side of a square room; [1.5, 20]
+  double corridor_length = 4.0;   // m, wall to wall between neighbouring rooms; [0.5, 50]
+  double corridor_width = 1.2;    // m, inner width of corridors and doorways; [0.5, room_size - 0.4]
+  double wall_height = 0.9;       // m; [0.2, 5]
+  double wall_thickness = 0.1;    // m; [0.01, 1]
+  bool obstacles = true;          // the two boxes per room
+};
+World rooms_world(const RoomsParams& params = {});
+
 }  // namespace felis::sim

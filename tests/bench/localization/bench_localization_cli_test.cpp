@@ -1,0 +1,78 @@
+// felis_bench_localization on the first 0.6 m of both worlds prints a run record, a world record
+// per world and one method record per (world, method) with finite, documented fields; bad
+// options are refused.
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "json_lines.h"
+
+namespace {
+
+using felis::testing::field;
+using felis::testing::record_of;
+
+int run(const std::string& cmd, std::string* out) {
+  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
+  if (!p) return -1;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int status = pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST(BenchLocalizationCli, ShortRunPrintsEveryMethodOnBothWorlds) {
+  std::string out;
+  ASSERT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --length 0.6 --warmup 0.2 --gng-substeps 2", &out), 0) << out;
+  const auto lines = felis::testing::parse_json_lines(out);
+  int runs = 0;
+  std::set<std::string> worlds;
+  std::map<std::string, std::set<std::string>> methods;
+  for (const auto& s : lines) {
+    EXPECT_EQ(field(s, "bench").string_value(), "localization");
+    const std::string rec = record_of(s);
+    if (rec == "run") {
+      ++runs;
+      EXPECT_TRUE(field(s, "odometry").struct_value().fields().at("synthetic").bool_value());
+    } else if (rec == "world") {
+      worlds.insert(field(s, "world").string_value());
+      EXPECT_GT(field(s, "frames").number_value(), 10);
+      EXPECT_GT(field(s, "nodes_mean").number_value(), 50);
+      EXPECT_FALSE(field(s, "closed_loop").bool_value());
+    } else if (rec == "method") {
+      methods[field(s, "world").string_value()].insert(field(s, "method").string_value());
+      for (const char* key : {"drift_pct", "yaw_drift_deg_per_m", "final_error_m", "final_error_pct", "p50_ms", "p99_ms",
+                              "cpu_p50_ms", "distance_m"}) {
+        const double v = field(s, key).number_value();
+        EXPECT_TRUE(std::isfinite(v) && v >= 0) << key << " " << v;
+      }
+      EXPECT_NEAR(field(s, "distance_m").number_value(), 0.6, 0.1);
+      field(s, "reference");
+      field(s, "final_yaw_error_deg");
+    }
+  }
+  EXPECT_EQ(runs, 1);
+  EXPECT_EQ(worlds, (std::set<std::string>{"rooms", "planning"}));
+  const std::set<std::string> all = {"odometry", "topology", "pcl_icp_p2plane", "pcl_gicp", "pcl_ndt", "pcl_icp_p2plane_voxel"};
+  for (const auto& w : worlds) EXPECT_EQ(methods[w], all) << w;
+  // The synthetic odometry's drift is of the order of its 1 % scale error over 0.6 m.
+  for (const auto& s : lines)
+    if (record_of(s) == "method" && field(s, "method").string_value() == "odometry") {
+      EXPECT_LT(field(s, "drift_pct").number_value(), 5.0);
+    }
+}
+
+TEST(BenchLocalizationCli, RefusesUnknownWorldsAndMethods) {
+  std::string out;
+  EXPECT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --worlds moon", &out), 2);
+  EXPECT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --methods teleport", &out), 2);
+}
