@@ -9,10 +9,14 @@ target_link_libraries(felis PRIVATE felis_optimize felis_bench_locomotion_core)
 # felis bench attention (bench/attention).
 target_sources(felis PRIVATE src/bench_attention_command.cpp)
 target_link_libraries(felis PRIVATE felis_bench_attention_core)
-# felis bench planner (bench/planner): execs felis_bench_planner, found next to felis or here.
-target_sources(felis PRIVATE src/bench_planner_command.cpp)
+# felis bench planner, felis bench localization (bench/planner, bench/localization): exec their
+# binaries, found next to felis or in this build tree.
+target_sources(felis PRIVATE src/bench_exec_commands.cpp)
 if(TARGET felis_bench_planner)
   target_compile_definitions(felis PRIVATE FELIS_BENCH_PLANNER_EXE="$<TARGET_FILE:felis_bench_planner>")
+endif()
+if(TARGET felis_bench_localization)
+  target_compile_definitions(felis PRIVATE FELIS_BENCH_LOCALIZATION_EXE="$<TARGET_FILE:felis_bench_localization>")
 endif()
 # felis dashboard: the site built from web_dashboard (target felis_dashboard_site) and its server.
 find_program(FELIS_NODE node)

@@ -102,8 +102,8 @@ void add_optimize_command(CLI::App& app, int& rc);
 void add_bench_locomotion_command(CLI::App& bench, int& rc);
 // `felis bench attention` (bench/attention) on the bench subcommand (bench_attention_command.cpp).
 void add_bench_attention_command(CLI::App& bench, int& rc);
-// `felis bench planner`: execs felis_bench_planner (bench/planner) with the remaining arguments
-// (bench_planner_command.cpp).
-void add_bench_planner_command(CLI::App& bench, int& rc);
+// `felis bench planner`, `felis bench localization`: exec felis_bench_planner and
+// felis_bench_localization with the remaining arguments (bench_exec_commands.cpp).
+void add_exec_bench_commands(CLI::App& bench, int& rc);
 
 }  // namespace felis::cli

@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
   ipc_peer->callback([&] { rc = bench::run_ipc_bench_peer(peer_args); });
   cli::add_bench_locomotion_command(*bench, rc);
   cli::add_bench_attention_command(*bench, rc);
-  cli::add_bench_planner_command(*bench, rc);
+  cli::add_exec_bench_commands(*bench, rc);
   cli::add_optimize_command(app, rc);
 
   try {

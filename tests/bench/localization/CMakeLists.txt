@@ -1,7 +1,8 @@
-# felis_bench_localization on a short stretch of both worlds: valid JSON lines for every method.
+# felis_bench_localization on a short stretch of both worlds: valid JSON lines for every method;
+# `felis bench localization` dispatching to it.
 # No DDS participant: no network namespace needed.
 felis_test(bench_localization_cli_test SOURCES bench_localization_cli_test.cpp LINK protobuf::libprotobuf TIMEOUT 300)
 target_include_directories(bench_localization_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench/attention)
 target_compile_definitions(bench_localization_cli_test PRIVATE
-  FELIS_BENCH_LOCALIZATION="$<TARGET_FILE:felis_bench_localization>")
-add_dependencies(bench_localization_cli_test felis_bench_localization)
+  FELIS_BENCH_LOCALIZATION="$<TARGET_FILE:felis_bench_localization>" FELIS_CLI="$<TARGET_FILE:felis>")
+add_dependencies(bench_localization_cli_test felis_bench_localization felis)

@@ -76,3 +76,10 @@ TEST(BenchLocalizationCli, RefusesUnknownWorldsAndMethods) {
   EXPECT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --worlds moon", &out), 2);
   EXPECT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --methods teleport", &out), 2);
 }
+
+TEST(BenchLocalizationCli, FelisBenchLocalizationRunsTheBenchmarksBinary) {
+  std::string out;
+  ASSERT_EQ(run(std::string(FELIS_CLI) + " bench localization --help", &out), 0);
+  EXPECT_NE(out.find("--methods"), std::string::npos) << out;
+  EXPECT_EQ(run(std::string(FELIS_CLI) + " bench localization --worlds moon", &out), 2);
+}

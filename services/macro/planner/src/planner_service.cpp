@@ -408,8 +408,9 @@ class PlannerService : public node::Node {
 
   void on_map(const v1::TopologicalMap& m) {
     require_frame("topological map revision " + std::to_string(m.revision()), m.header().frame_id(), kMapFrame);
-    // A full map of a lower revision is a restarted publisher: it replaces ours.
-    const bool stale = m.incremental() ? m.revision() <= map_revision_in_ : m.revision() == map_revision_in_;
+    // A full map always replaces ours (a restarted publisher starts its revisions again at 1); an
+    // incremental one applies only on top of an older revision.
+    const bool stale = m.incremental() && m.revision() <= map_revision_in_;
     if (map_revision_in_ > 0 && stale) {
       log().debug("map revision {} is not newer than {}: ignored", m.revision(), map_revision_in_);
       return;
