@@ -427,6 +427,9 @@ void Node::heartbeat_loop(std::stop_token stop) {
     wait_cv.wait_until(lock, stop, next, [] { return false; });
   }
   send();
+  // The process may end right after: let the reliable writer deliver the final state first (on a
+  // loaded machine the sample otherwise dies with the participant, unseen by supervisors).
+  heartbeat_pub_->wait_for_acknowledgments(std::chrono::seconds(1));
 }
 
 int run_node_main(int argc, char** argv, const std::string& default_name, const std::string& description,
