@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
@@ -102,34 +103,19 @@ PeerResult PclPeer::step(std::span<const ipc::PointXyz> cloud, const Eigen::Isom
   const Eigen::Matrix4f g = guess.matrix().cast<float>();
   Eigen::Matrix4f found = g;
   if (m.previous && down->size() >= kMinPoints && m.previous->size() >= kMinPoints) {
+    // Every PCL registration aligns a source onto a target from the guess the same way.
+    const auto align = [&](auto& registration, const auto& source, const auto& target) {
+      typename std::decay_t<decltype(*source)> aligned;
+      registration.setInputSource(source);
+      registration.setInputTarget(target);
+      registration.align(aligned, g);
+      r.converged = registration.hasConverged();
+      found = registration.getFinalTransformation();
+    };
     switch (m.params.kind) {
-      case PeerKind::kIcpPointToPlane: {
-        Xyzn aligned;
-        m.icp.setInputSource(with_normals);
-        m.icp.setInputTarget(m.previous_normals);
-        m.icp.align(aligned, g);
-        r.converged = m.icp.hasConverged();
-        found = m.icp.getFinalTransformation();
-        break;
-      }
-      case PeerKind::kGicp: {
-        Xyz aligned;
-        m.gicp.setInputSource(down);
-        m.gicp.setInputTarget(m.previous);
-        m.gicp.align(aligned, g);
-        r.converged = m.gicp.hasConverged();
-        found = m.gicp.getFinalTransformation();
-        break;
-      }
-      case PeerKind::kNdt: {
-        Xyz aligned;
-        m.ndt.setInputSource(down);
-        m.ndt.setInputTarget(m.previous);
-        m.ndt.align(aligned, g);
-        r.converged = m.ndt.hasConverged();
-        found = m.ndt.getFinalTransformation();
-        break;
-      }
+      case PeerKind::kIcpPointToPlane: align(m.icp, with_normals, m.previous_normals); break;
+      case PeerKind::kGicp: align(m.gicp, down, m.previous); break;
+      case PeerKind::kNdt: align(m.ndt, down, m.previous); break;
     }
     r.registered = true;
     if (r.converged && found.allFinite()) {

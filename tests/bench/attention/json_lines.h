@@ -1,6 +1,9 @@
 // JSON lines of a benchmark parsed into google::protobuf::Struct (protobuf's JSON parser).
 #pragma once
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -10,6 +13,18 @@
 #include <gtest/gtest.h>
 
 namespace felis::testing {
+
+// Runs a shell command, appends its stdout (stderr dropped) to *out; its exit code, -1 if it did
+// not exit.
+inline int run_command(const std::string& cmd, std::string* out) {
+  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
+  if (!p) return -1;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int status = pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
 
 inline std::vector<google::protobuf::Struct> parse_json_lines(const std::string& text) {
   std::vector<google::protobuf::Struct> out;

@@ -1,10 +1,7 @@
 // felis_bench_localization on the first 0.6 m of both worlds prints a run record, a world record
 // per world and one method record per (world, method) with finite, documented fields; bad
 // options are refused.
-#include <sys/wait.h>
-
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
@@ -18,21 +15,13 @@ namespace {
 using felis::testing::field;
 using felis::testing::record_of;
 
-int run(const std::string& cmd, std::string* out) {
-  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
-  if (!p) return -1;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using felis::testing::run_command;
 
 }  // namespace
 
 TEST(BenchLocalizationCli, ShortRunPrintsEveryMethodOnBothWorlds) {
   std::string out;
-  ASSERT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --length 0.6 --warmup 0.2 --gng-substeps 2", &out), 0) << out;
+  ASSERT_EQ(run_command(std::string(FELIS_BENCH_LOCALIZATION) + " --length 0.6 --warmup 0.2 --gng-substeps 2", &out), 0) << out;
   const auto lines = felis::testing::parse_json_lines(out);
   int runs = 0;
   std::set<std::string> worlds;
@@ -73,13 +62,13 @@ TEST(BenchLocalizationCli, ShortRunPrintsEveryMethodOnBothWorlds) {
 
 TEST(BenchLocalizationCli, RefusesUnknownWorldsAndMethods) {
   std::string out;
-  EXPECT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --worlds moon", &out), 2);
-  EXPECT_EQ(run(std::string(FELIS_BENCH_LOCALIZATION) + " --methods teleport", &out), 2);
+  EXPECT_EQ(run_command(std::string(FELIS_BENCH_LOCALIZATION) + " --worlds moon", &out), 2);
+  EXPECT_EQ(run_command(std::string(FELIS_BENCH_LOCALIZATION) + " --methods teleport", &out), 2);
 }
 
 TEST(BenchLocalizationCli, FelisBenchLocalizationRunsTheBenchmarksBinary) {
   std::string out;
-  ASSERT_EQ(run(std::string(FELIS_CLI) + " bench localization --help", &out), 0);
+  ASSERT_EQ(run_command(std::string(FELIS_CLI) + " bench localization --help", &out), 0);
   EXPECT_NE(out.find("--methods"), std::string::npos) << out;
-  EXPECT_EQ(run(std::string(FELIS_CLI) + " bench localization --worlds moon", &out), 2);
+  EXPECT_EQ(run_command(std::string(FELIS_CLI) + " bench localization --worlds moon", &out), 2);
 }

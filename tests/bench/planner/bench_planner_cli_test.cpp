@@ -1,6 +1,5 @@
 // felis_bench_planner prints one JSON line per (map, planner, query) with the documented fields;
 // the neural planner and Dijkstra solve the thesis grid's three queries exactly.
-#include <cstdio>
 #include <map>
 #include <string>
 
@@ -13,15 +12,7 @@ namespace {
 using felis::testing::field;
 using felis::testing::record_of;
 
-int run(const std::string& cmd, std::string* out) {
-  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
-  if (!p) return -1;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using felis::testing::run_command;
 
 void check_thesis_grid(const std::string& out) {
   const auto lines = felis::testing::parse_json_lines(out);
@@ -66,13 +57,13 @@ void check_thesis_grid(const std::string& out) {
 
 TEST(BenchPlannerCli, ThesisGridPrintsEveryPlannerAndQuery) {
   std::string out;
-  ASSERT_EQ(run(std::string(FELIS_BENCH_PLANNER) + " --maps thesis_grid --repeats 2 --ompl-seconds 0.2", &out), 0);
+  ASSERT_EQ(run_command(std::string(FELIS_BENCH_PLANNER) + " --maps thesis_grid --repeats 2 --ompl-seconds 0.2", &out), 0);
   check_thesis_grid(out);
 }
 
 TEST(BenchPlannerCli, FelisBenchPlannerExecsTheBenchmark) {
   std::string out;
-  ASSERT_EQ(run(std::string(FELIS_CLI) + " bench planner --maps thesis_grid --repeats 1 --no-ompl --planners neural", &out), 0);
+  ASSERT_EQ(run_command(std::string(FELIS_CLI) + " bench planner --maps thesis_grid --repeats 1 --no-ompl --planners neural", &out), 0);
   const auto lines = felis::testing::parse_json_lines(out);
   int neural = 0;
   for (const auto& s : lines)
@@ -82,7 +73,7 @@ TEST(BenchPlannerCli, FelisBenchPlannerExecsTheBenchmark) {
 
 TEST(BenchPlannerCli, RejectsAnUnknownMapWithUsageExit) {
   std::string out;
-  EXPECT_EQ(run(std::string(FELIS_BENCH_PLANNER) + " --maps moon", &out), 2);
+  EXPECT_EQ(run_command(std::string(FELIS_BENCH_PLANNER) + " --maps moon", &out), 2);
 }
 
 }  // namespace

@@ -41,45 +41,9 @@ namespace {
 
 constexpr const char* kName = "localization_it";
 
-// The service as a child process that the test can kill with any signal (ServiceProcess stops
-// with SIGTERM only).
-class Service {
- public:
-  explicit Service(const std::string& config_text) : config_(felis::testing::temp_path(kName) + ".yaml") {
-    std::ofstream(config_) << config_text;
-    child_ = std::make_unique<process::ChildProcess>(
-        std::vector<std::string>{FELIS_LOCALIZATION, "--name", kName, "--config", config_},
-        process::ChildProcess::Stderr::kMerge);
-    drain_ = std::jthread([this] {
-      while (auto line = child_->read_line(60s)) {
-        std::lock_guard lock(m_);
-        output_ += *line + "\n";
-      }
-    });
-  }
-  ~Service() {
-    child_->kill(SIGTERM);
-    if (!child_->wait_exit(10s)) child_->kill(SIGKILL);
-    child_->wait_exit(5s);
-    if (drain_.joinable()) drain_.join();
-    std::filesystem::remove(config_);
-  }
-  Service(const Service&) = delete;
-  Service& operator=(const Service&) = delete;
-
-  void kill(int sig) { child_->kill(sig); }
-  std::optional<int> wait_exit(std::chrono::milliseconds timeout) { return child_->wait_exit(timeout); }
-  std::string output() {
-    std::lock_guard lock(m_);
-    return output_;
-  }
-
- private:
-  std::string config_;
-  std::unique_ptr<process::ChildProcess> child_;
-  std::jthread drain_;
-  std::mutex m_;
-  std::string output_;
+// The service process with its output drained (tests/support/include/felis/testing).
+struct Service : felis::testing::ServiceProcess {
+  explicit Service(const std::string& config_text) : ServiceProcess(FELIS_LOCALIZATION, kName, config_text) {}
 };
 
 struct Surfel {

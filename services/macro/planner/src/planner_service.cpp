@@ -119,13 +119,6 @@ std::vector<cm::MapNode> load_node_file(const std::filesystem::path& file) {
   return nodes;
 }
 
-double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d d = b - a;
-  const double len2 = d.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * d - p).norm();
-}
-
 // True when the segment a-b meets the axis-aligned box (centre, half) (slab clipping).
 bool segment_hits_box(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& center,
                       const Eigen::Vector2d& half) {

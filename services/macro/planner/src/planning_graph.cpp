@@ -52,15 +52,14 @@ void for_each_near(const PlanningGraph& g, const Eigen::Vector2d& p, double r, d
     }
 }
 
-// Distance from point p to the segment a-b in x-y.
+}  // namespace
+
 double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   const Eigen::Vector2d d = b - a;
   const double len2 = d.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
   return (a + t * d - p).norm();
 }
-
-}  // namespace
 
 PlanningGraph build_planning_graph(const cognitive_map::CognitiveMap& map, const GraphOptions& options) {
   PlanningGraph g;

@@ -52,6 +52,7 @@ class ServiceProcess {
   ServiceProcess(const ServiceProcess&) = delete;
   ServiceProcess& operator=(const ServiceProcess&) = delete;
 
+  void kill(int sig) { child_->kill(sig); }
   std::optional<int> wait_exit(std::chrono::milliseconds timeout) { return child_->wait_exit(timeout); }
   const std::string& config() const { return config_; }
   std::string output() {

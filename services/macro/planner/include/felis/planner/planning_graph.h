@@ -44,6 +44,9 @@ struct PlanningGraph {
   std::vector<std::uint32_t> cell_vertices;
 };
 
+// Distance in x-y from p to the segment a-b.
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+
 PlanningGraph build_planning_graph(const cognitive_map::CognitiveMap& map, const GraphOptions& options = {});
 
 // Recomputes, from the map, the costs of the connections that pass within `radius` of `center`
