@@ -37,3 +37,11 @@ add_test(NAME dashboard_in_headless_chromium_renders_every_panel_with_the_logged
           ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
 set_tests_properties(dashboard_in_headless_chromium_renders_every_panel_with_the_logged_counts_and_follows_the_cursor
   PROPERTIES FIXTURES_REQUIRED dashboard_log TIMEOUT 180)
+
+# The same in Chromium on a log of the main job's shape (dashboard_fixture --main-job: 150 s
+# simulated, its topics, rates and sizes, ~830 MB, made and deleted by the test): read by ranges
+# through the MCAP index, on simulated time.
+add_test(NAME dashboard_in_headless_chromium_reads_a_main_job_sized_log_on_simulated_time
+  COMMAND ${FELIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_browser_test.mjs ${dash} $<TARGET_FILE:felis> ${fixture}
+          ${CMAKE_CURRENT_BINARY_DIR}/artifacts --main-job $<TARGET_FILE:dashboard_fixture>)
+set_tests_properties(dashboard_in_headless_chromium_reads_a_main_job_sized_log_on_simulated_time PROPERTIES TIMEOUT 600)

@@ -2,7 +2,10 @@
 // served by `felis dashboard <log> --serve --port 0`, on the fixture log of dashboard_fixture:
 // every panel renders with the counts of the fixture's sidecar, the time cursor (slider and a
 // click on a plot) moves every panel, and a log without most topics makes panels say so.
-//   node dashboard_browser_test.mjs <web_dashboard dir> <felis exe> <fixture base> <artifact dir>
+// With --main-job <dashboard_fixture exe>: the same checks on a generated log of the main job's
+// shape (150 s simulated on wall-clock log times, its topics, rates and sizes: ~830 MB), read
+// through HTTP ranges, on simulated time; the log is deleted afterwards.
+//   node dashboard_browser_test.mjs <web_dashboard dir> <felis exe> <fixture base> <artifact dir> [--main-job <fixture exe>]
 // Prints one line per check and the screenshot paths; exit status 0 when every check passed.
 import { spawn } from "node:child_process";
 import { copyFile, mkdir, mkdtemp, readFile, rm, writeFile } from "node:fs/promises";
@@ -11,13 +14,13 @@ import http from "node:http";
 import os from "node:os";
 import path from "node:path";
 
-const [dashDir, felis, fixture, artifacts] = process.argv.slice(2);
+const [dashDir, felis, fixtureBase, artifacts, mode, fixtureExe] = process.argv.slice(2);
+const mainJob = mode === "--main-job";
 if (!artifacts) {
   console.error("usage: dashboard_browser_test.mjs <web_dashboard dir> <felis exe> <fixture base> <artifact dir>");
   process.exit(2);
 }
 const { chromium } = createRequire(path.resolve(dashDir, "package.json"))("playwright-core");
-const expected = JSON.parse(await readFile(`${fixture}.json`, "utf8"));
 
 let failures = 0;
 function check(name, ok, detail = "") {
@@ -48,6 +51,16 @@ function serve(log) {
 }
 
 const work = await mkdtemp(path.join(os.tmpdir(), "felis_dashboard_test_"));
+// The main-job log is made here (it is too large to keep in the build tree).
+const fixture = mainJob ? path.join(work, "main", "run") : fixtureBase;
+if (mainJob) {
+  const t0 = Date.now();
+  const gen = spawn(fixtureExe, ["--main-job", fixture], { stdio: ["ignore", "inherit", "inherit"] });
+  const code = await new Promise((resolve) => gen.on("exit", resolve));
+  if (code !== 0) throw new Error(`dashboard_fixture --main-job exited with ${code}`);
+  console.log(`main-job log written in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+}
+const expected = JSON.parse(await readFile(`${fixture}.json`, "utf8"));
 await mkdir(artifacts, { recursive: true });
 const profile = path.join(work, "chromium-profile");
 const context = await chromium.launchPersistentContext(profile, {
@@ -60,7 +73,7 @@ const context = await chromium.launchPersistentContext(profile, {
   ],
 });
 const servers = [];
-try {
+async function run() {
   // Nothing but the loopback server may be asked for.
   const foreign = [];
   await context.route("**/*", (route) => {
@@ -72,8 +85,9 @@ try {
 
   const runDir = path.join(work, "run");
   await mkdir(runDir);
-  const log = path.join(runDir, "fixture run.mcap");  // a space: the log reference is URL-encoded
-  await copyFile(`${fixture}.mcap`, log);
+  // A space in the fixture's name: the log reference is URL-encoded.
+  const log = mainJob ? `${fixture}.mcap` : path.join(runDir, "fixture run.mcap");
+  if (!mainJob) await copyFile(`${fixture}.mcap`, log);
   const server = serve(log);
   servers.push(server.child);
   const url = await server.url;
@@ -99,9 +113,18 @@ try {
   const errors = [];
   page.on("pageerror", (e) => errors.push(String(e)));
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  const t0 = Date.now();
   await page.goto(url);
-  await page.waitForFunction(() => ["ready", "error"].includes(document.body.dataset.state), null, { timeout: 60000 });
+  await page.waitForFunction(() => ["ready", "error"].includes(document.body.dataset.state), null, { timeout: mainJob ? 400000 : 60000 });
   eq("page loads the log it was made for", await page.evaluate(() => document.body.dataset.state), "ready");
+  console.log(`read in ${((Date.now() - t0) / 1000).toFixed(1)} s: ${await page.$eval("#log-name", (e) => e.textContent)}`);
+  if (mainJob) {
+    eq("main job: on simulated time", await page.evaluate(() => document.body.dataset.timebase), "sim");
+    eq("main job: the time line is the simulated length", Number(await page.$eval("#cursor", (e) => e.max)).toFixed(2), expected.seconds.toFixed(2));
+    check("main job: read by HTTP ranges", /range\)/.test(await page.$eval("#log-name", (e) => e.textContent)));
+    const heap = await page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
+    check("main job: the JS heap stays small (the log is not held decoded)", heap < 400e6, `${(heap / 1e6).toFixed(0)} MB`);
+  }
 
   const data = (sel) => page.$eval(sel, (e) => ({ ...e.dataset }));
   const panels = ["summary", "map", "gait", "cpg", "joints", "imu", "topology", "health"];
@@ -181,25 +204,39 @@ try {
     e.value = String(v);
     e.dispatchEvent(new Event("input"));
   }, t);
+  // The frame at the cursor is read back from the log: wait until it is drawn.
+  const topologyAt = async (t) => {
+    await setCursor(t);
+    await page.waitForFunction(() => {
+      const d = document.getElementById("panel-topology").dataset;
+      return d.frame !== undefined && d.frame === d.shown;
+    }, null, { timeout: 30000 });
+    return data("#panel-topology");
+  };
   const frameAt = (t) => {
     let i = 0;
     expected.topology.stamps_ns.forEach((ns, k) => (ns <= t * 1e9 ? (i = k) : 0));
     return i;
   };
-  await setCursor(1.03);
+  const topo1 = await topologyAt(1.03);
   const before = await readouts();
   eq("cursor: body[data-cursor] follows the slider", Number((await page.evaluate(() => document.body.dataset.cursor))).toFixed(2), "1.03");
-  const topo1 = await data("#panel-topology");
   eq("cursor: topology frame at 1.03 s", topo1.frame, frameAt(1.03));
   eq("cursor: topology nodes at 1.03 s", topo1.nodes, expected.topology.nodes[frameAt(1.03)]);
   eq("cursor: topology edges at 1.03 s", topo1.edges, expected.topology.edges[frameAt(1.03)]);
   await page.screenshot({ path: path.join(artifacts, "dashboard_cursor_1s.png"), fullPage: false });
-  await setCursor(3.21);
+  const topo3 = await topologyAt(3.21);
   const after = await readouts();
   for (const p of panels) check(`cursor: ${p} readout changes`, before[`panel-${p}`] && before[`panel-${p}`] !== after[`panel-${p}`], `${before[`panel-${p}`]?.slice(0, 60)} -> ${after[`panel-${p}`]?.slice(0, 60)}`);
-  const topo3 = await data("#panel-topology");
   eq("cursor: topology nodes at 3.21 s", topo3.nodes, expected.topology.nodes[frameAt(3.21)]);
   eq("cursor: attention spheres at 3.21 s", topo3.spheres, expected.topology.spheres[frameAt(3.21)]);
+  if (mainJob) {
+    const late = expected.seconds * 0.7 + 0.013;
+    const topoLate = await topologyAt(late);
+    eq(`cursor: topology frame at ${late.toFixed(3)} s`, topoLate.frame, frameAt(late));
+    eq(`cursor: topology nodes at ${late.toFixed(3)} s`, topoLate.nodes, expected.topology.nodes[frameAt(late)]);
+    await page.screenshot({ path: path.join(artifacts, "dashboard_main_job_late.png"), fullPage: false });
+  }
 
   // A click on a plot moves the cursor there.
   const box = await page.$eval("#panel-imu .u-over", (e) => {
@@ -208,14 +245,16 @@ try {
   });
   await page.click("#panel-imu .u-over", { position: { x: box.w * 0.25, y: box.h / 2 } });
   const clicked = Number(await page.evaluate(() => document.body.dataset.cursor));
-  check("cursor: clicking the IMU plot a quarter in puts the cursor near a quarter of the log", Math.abs(clicked - expected.seconds * 0.25) < 0.2, `cursor ${clicked} s`);
+  check("cursor: clicking the IMU plot a quarter in puts the cursor near a quarter of the log", Math.abs(clicked - expected.seconds * 0.25) < Math.max(0.2, expected.seconds / 200), `cursor ${clicked} s`);
   check("cursor: the click moved the other panels", (await readouts())["panel-joints"] !== after["panel-joints"]);
 
-  const shot = path.join(artifacts, "dashboard.png");
-  await setCursor(2.5);
+  const shot = path.join(artifacts, mainJob ? "dashboard_main_job.png" : "dashboard.png");
+  await topologyAt(mainJob ? 40.5 : 2.5);
   await page.screenshot({ path: shot, fullPage: false });
   console.log(`screenshot: ${shot}`);
   check("no page errors", errors.length === 0, errors.slice(0, 3).join(" | "));
+  check("no request left the loopback interface", foreign.length === 0, foreign.slice(0, 3).join(" "));
+  if (mainJob) return;
 
   // A log with most topics missing: those panels say so instead of drawing nothing.
   if (expected.sparse) {
@@ -252,7 +291,26 @@ try {
   await local.waitForFunction(() => ["ready", "error"].includes(document.body.dataset.state), null, { timeout: 60000 });
   eq("file:// page: the file picker opens the log", await local.evaluate(() => document.body.dataset.state), "ready");
   eq("file:// page: gait bars", await local.$$eval("#panel-gait rect.stance", (r) => r.length), expected.stances);
+
+  // A server without byte ranges (python3 -m http.server): the page downloads the log whole.
+  const plain = http.createServer(async (req, res) => {
+    const file = path.join(runDir, decodeURIComponent(new URL(req.url, "http://127.0.0.1").pathname));
+    const body = await readFile(file.endsWith("/") ? path.join(file, "index.html") : file).catch(() => null);
+    if (!body) return res.writeHead(404).end();
+    res.writeHead(200, { "Content-Type": file.endsWith(".js") ? "text/javascript" : file.endsWith(".css") ? "text/css" : "text/html" }).end(body);
+  });
+  await new Promise((resolve) => plain.listen(0, "127.0.0.1", resolve));
+  const downloaded = await context.newPage();
+  await downloaded.goto(`http://127.0.0.1:${plain.address().port}/dashboard/index.html`);
+  await downloaded.waitForFunction(() => ["ready", "error"].includes(document.body.dataset.state), null, { timeout: 60000 });
+  eq("no-range server: loads", await downloaded.evaluate(() => document.body.dataset.state), "ready");
+  check("no-range server: the log was downloaded whole", /download\)/.test(await downloaded.$eval("#log-name", (e) => e.textContent)));
+  eq("no-range server: gait bars", await downloaded.$$eval("#panel-gait rect.stance", (r) => r.length), expected.stances);
+  plain.close();
   check("no request left the loopback interface", foreign.length === 0, foreign.slice(0, 3).join(" "));
+}
+try {
+  await run();
 } catch (e) {
   check("test ran to the end", false, e.stack ?? String(e));
 } finally {

@@ -71,10 +71,20 @@ void kv(google::protobuf::RepeatedPtrField<v1::KeyValue>* fields, const std::str
 
 class Log {
  public:
-  Log(const std::string& base) : writer_(base + ".mcap"), expected_(base + ".expected.jsonl") {}
+  // with_json: also <base>.expected.jsonl, every message as protobuf JSON (not for the main-job log).
+  explicit Log(const std::string& base, bool with_json = true) : writer_(base + ".mcap") {
+    if (with_json) expected_.open(base + ".expected.jsonl");
+  }
 
+  // Log time and publish time = the stamp (a log on one clock).
   template <class Msg>
   void write(std::string_view name, Msg& msg, std::int64_t stamp_ns) {
+    write(name, msg, stamp_ns, stamp_ns);
+  }
+
+  // Header stamp and log time apart: simulated stamps in a log recorded on the wall clock.
+  template <class Msg>
+  void write(std::string_view name, Msg& msg, std::int64_t stamp_ns, std::int64_t log_ns) {
     auto it = channels_.find(std::string(name));
     if (it == channels_.end()) {
       const auto& spec = registry::require_topic(name);
@@ -86,16 +96,17 @@ class Log {
     msg.mutable_header()->set_seq(it->second.sequence);
     std::vector<std::uint8_t> bytes(msg.ByteSizeLong());
     msg.SerializeToArray(bytes.data(), static_cast<int>(bytes.size()));
-    const auto t = static_cast<std::uint64_t>(stamp_ns);
+    const auto t = static_cast<std::uint64_t>(log_ns);
     writer_.write(it->second.id, it->second.sequence, t, t, bytes);
+    ++counts_[std::string(name)];
+    ++it->second.sequence;
+    if (!expected_.is_open()) return;
     google::protobuf::util::JsonPrintOptions o;
     o.always_print_primitive_fields = true;
     o.preserve_proto_field_names = true;
     std::string json;
     if (!google::protobuf::util::MessageToJsonString(msg, &json, o).ok()) throw std::runtime_error("json of " + std::string(name));
-    expected_ << "{\"topic\":\"" << name << "\",\"sequence\":" << it->second.sequence << ",\"message\":" << json << "}\n";
-    ++counts_[std::string(name)];
-    ++it->second.sequence;
+    expected_ << "{\"topic\":\"" << name << "\",\"sequence\":" << it->second.sequence - 1 << ",\"message\":" << json << "}\n";
   }
 
   void close() { writer_.close(); }
@@ -146,14 +157,14 @@ std::vector<Stance> stances(const std::vector<std::pair<std::int64_t, bool>>& sa
 
 // A synthetic GNG frame: a patch of ground ahead of the robot (base_link), a box-shaped
 // obstacle on it, a size that changes with the frame so that the cursor's frame is visible.
-v1::TopologyGraph topology_frame(int frame) {
+v1::TopologyGraph topology_frame(int frame, int base_cols = 5, int col_steps = 4, int rows = 4) {
   v1::TopologyGraph g;
-  const int cols = 5 + frame % 4, rows = 4;
+  const int cols = base_cols + frame % col_steps;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       auto* n = g.add_nodes();
       n->set_id(static_cast<std::uint32_t>(1000 * frame + r * cols + c));
-      const double x = 0.3 + 0.08 * r, y = -0.2 + 0.4 * c / (cols - 1);
+      const double x = 0.3 + 0.32 * r / rows, y = -0.2 + 0.4 * c / (cols - 1);
       const bool obstacle = r == rows - 1 && c == cols / 2;
       set_vec(n->mutable_position(), {x, y, obstacle ? -0.22 : -0.30 + 0.002 * std::sin(frame + c)});
       set_vec(n->mutable_normal(), {0, 0, 1});
@@ -200,15 +211,327 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+// A log of the main job's shape (runs/main-*: stack sim_full, 150 s simulated at a real-time
+// factor of 0.45, ~890 MB): its topics at its rates and message sizes, simulated header stamps
+// under log times on the recorder's wall clock, /clock in lock step. The body moves kinematically
+// (a trot on a slow curve), no plant: what matters is the shape. Writes <base>.mcap and the
+// sidecar <base>.json (counts, footfalls by the rule, topology per frame, services).
+int write_main_job(const std::string& base, double seconds) {
+  constexpr double kRtf = 0.45;
+  constexpr std::int64_t kStartupNs = 2'000'000'000;  // wall time of the launch before the simulation starts
+  constexpr int kHz = 200;
+  const auto robot = robot::load_default_robot_description();
+  Log log(base, false);
+  // Wall (log) time of simulated time t plus a delivery latency.
+  auto wall = [&](double t, double latency_ms) { return kT0 + kStartupNs + std::llround(t / kRtf * 1e9 + latency_ms * 1e6); };
+  auto sim = [](double t) { return std::llround(t * 1e9); };
+
+  const std::vector<std::string> services = {"hal_dynamixel", "hal_imu", "hal_foot", "hal_lrf", "hal_tof", "locomotion", "attention", "localization", "planner", "sim"};
+  std::map<std::string, int> beats, restarts;
+  auto heartbeat = [&](const std::string& node, std::int64_t stamp, std::int64_t log_ns) {
+    v1::Heartbeat hb;
+    hb.set_node(node);
+    hb.set_pid(4000 + static_cast<int>(node.size()));
+    hb.set_host("fixture");
+    hb.set_state(v1::LIFECYCLE_STATE_ACTIVE);
+    hb.set_health(v1::HEALTH_LEVEL_OK);
+    hb.set_cpu_percent(10.0 + static_cast<double>(node.size()));
+    for (int l = 0; l < 2; ++l) {
+      auto* loop = hb.add_loops();
+      loop->set_name(l ? "publish" : "control");
+      loop->set_period_ns(5'000'000);
+      loop->set_exec_mean_ns(100'000 + 10'000 * static_cast<std::int64_t>(node.size()) + 1000 * (stamp / 1'000'000'000));
+      loop->set_exec_max_ns(2'000'000);
+      loop->set_jitter_p99_ns(50'000);
+    }
+    log.write(topic::kHeartbeat, hb, stamp, log_ns);
+    ++beats[node];
+  };
+  auto event = [&](const std::string& kind, const std::string& source, std::int64_t stamp, std::int64_t log_ns) {
+    v1::SystemEvent e;
+    e.set_kind(kind);
+    e.set_source(source);
+    e.set_severity(v1::LOG_LEVEL_INFO);
+    e.set_text(kind + " " + source);
+    log.write(topic::kEvents, e, stamp, log_ns);
+    if (kind == "restart_scheduled") ++restarts[source];
+  };
+  // The launch before the first /clock: heartbeats and events without a simulated stamp.
+  for (std::size_t i = 0; i < services.size(); ++i) {
+    const auto at = kT0 + static_cast<std::int64_t>(i) * 150'000'000;
+    event("started", services[i], 0, at);
+    heartbeat(services[i], 0, at + 1'000'000);
+    event("active", services[i], 0, at + 2'000'000);
+  }
+
+  v1::Goal goal;
+  goal.mutable_header()->set_frame_id("map");
+  set_vec(goal.mutable_target()->mutable_position(), {5.0, 1.0, 0.0});
+  set_quat(goal.mutable_target()->mutable_orientation(), Eigen::Quaterniond::Identity());
+  goal.set_position_tolerance(0.35);
+  log.write(topic::kGoal, goal, 0, wall(0, 0.05));
+
+  const std::vector<std::string> leg_names = {"lf", "rf", "lh", "rh"};
+  std::map<std::string, std::vector<std::pair<std::int64_t, bool>>> contacts;
+  std::vector<std::int64_t> topo_stamps;
+  std::vector<int> topo_nodes, topo_edges, topo_spheres;
+  double x = 0, y = 0, heading = 0, distance = 0;
+  const int ticks = static_cast<int>(std::lround(seconds * kHz));
+  int frame = 0, paths = 0;
+  for (int k = 0; k <= ticks; ++k) {
+    const double t = static_cast<double>(k) / kHz;
+    const std::int64_t stamp = sim(t);
+    v1::Clock clock;
+    clock.set_period_ns(5'000'000);
+    clock.set_lockstep(true);
+    clock.set_step(static_cast<std::uint64_t>(k));
+    clock.set_real_time_factor(kRtf);
+    log.write(topic::kClock, clock, stamp, wall(t, 0));
+
+    // Trot: diagonal pairs, period 0.5 s, duty 0.6, after a second of standing; 0.1 m/s on a curve.
+    const bool walking = t >= 1.0;
+    if (walking && k > 0) {
+      const double v = 0.1 / kHz;
+      heading += 0.002 / kHz * 60;
+      const double nx = x + v * std::cos(heading), ny = y + v * std::sin(heading);
+      distance += std::hypot(nx - x, ny - y);
+      x = nx;
+      y = ny;
+    }
+    v1::GroundTruth gt;
+    gt.mutable_header()->set_frame_id("map");
+    auto* odom = gt.mutable_base();
+    odom->mutable_header()->set_stamp_ns(stamp);
+    odom->set_child_frame_id("base_link");
+    set_vec(odom->mutable_pose()->mutable_position(), {x, y, 0.42});
+    set_quat(odom->mutable_pose()->mutable_orientation(), Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ())));
+    v1::FootContacts fc;
+    for (std::size_t l = 0; l < leg_names.size(); ++l) {
+      const bool diagonal_b = leg_names[l] == "rf" || leg_names[l] == "lh";
+      const double phase = std::fmod((t - 1.0) / 0.5 + (diagonal_b ? 0.5 : 0.0) + 10.0, 1.0);
+      const bool contact = !walking || phase < 0.6;
+      auto* f = gt.add_feet();
+      f->set_name(leg_names[l] + "_foot");
+      f->set_contact(contact);
+      set_vec(f->mutable_position(), {x + (l < 2 ? 0.2 : -0.2), y + (l % 2 ? -0.1 : 0.1), 0.0});
+      auto* c = fc.add_feet();
+      c->set_name(leg_names[l] + "_foot");
+      c->set_touch(contact);
+      c->set_normal_force(contact ? 30.0 : 0.0);
+      contacts[leg_names[l]].emplace_back(stamp, contact);
+      gt.add_leg_weakness(0.0);
+    }
+    if (t >= 6.0) {  // the default scenario's cuboid appears at 6 s
+      auto* o = gt.add_obstacles();
+      o->set_name("cuboid_300x200x40");
+      o->set_present(true);
+      set_vec(o->mutable_pose()->mutable_position(), {1.4, 0.0, 0.02});
+      set_quat(o->mutable_pose()->mutable_orientation(), Eigen::Quaterniond::Identity());
+      set_vec(o->mutable_size(), {0.3, 0.2, 0.04});
+    }
+    log.write(topic::kGroundTruth, gt, stamp, wall(t, 0.1));
+    log.write(topic::kFootContacts, fc, stamp, wall(t, 0.2));
+    for (int half = 0; half < 2; ++half) {  // 400 Hz IMU
+      v1::Imu imu;
+      imu.mutable_header()->set_frame_id("imu_link");
+      const double ti = t + half * 0.5 / kHz;
+      if (k == ticks && half) break;  // the log ends at `seconds`
+      set_quat(imu.mutable_orientation(), Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
+                                                             Eigen::AngleAxisd(0.03 * std::sin(2 * std::numbers::pi * 2 * ti), Eigen::Vector3d::UnitX())));
+      set_vec(imu.mutable_linear_acceleration(), {0, 0, 9.81});
+      log.write(topic::kImu, imu, sim(ti), wall(t, 0.3 + half * 0.01));
+    }
+    v1::JointState js;
+    v1::JointCommand jc;
+    jc.set_source("locomotion");
+    for (std::size_t j = 0; j < robot.joints().size(); ++j) {
+      const double q = 0.3 * std::sin(2 * std::numbers::pi * 2 * t + static_cast<double>(j));
+      auto* joint = js.add_joints();
+      joint->set_name(robot.joints()[j].name);
+      joint->set_position(q);
+      joint->set_velocity(0.1);
+      joint->set_effort(1.0);
+      joint->set_temperature(40.0);
+      joint->set_voltage(12.0);
+      joint->set_torque_enabled(true);
+      if (robot.joints()[j].group != robot::JointGroup::kLeg) continue;
+      auto* c = jc.add_joints();
+      c->set_name(robot.joints()[j].name);
+      c->set_mode(v1::JOINT_CONTROL_MODE_POSITION);
+      c->set_position(q + 0.01);
+    }
+    log.write(topic::kJointStates, js, stamp, wall(t, 0.5));
+    log.write(topic::kJointCommands, jc, stamp, wall(t, 0.6));
+    if (k % 3 == 0) log.write(topic::kJointCommands, jc, stamp, wall(t, 0.65));  // the reflex path: ~265 Hz in all
+
+    v1::LocomotionState ls;
+    ls.set_tick(static_cast<std::uint64_t>(k));
+    ls.set_speed_stimulus(walking ? 1.0 : 0.0);
+    for (const auto& leg : robot.legs()) {
+      const double p = 2 * std::numbers::pi * t / 0.5 + (leg.name == "rf" || leg.name == "lh" ? std::numbers::pi : 0.0);
+      auto* l = ls.add_legs();
+      l->set_name(leg.name);
+      l->set_rg_state(std::sin(p));
+      l->set_rg_output(std::max(0.0, std::sin(p)));
+      l->set_firing(std::sin(p) > 0.9);
+      for (int n = 0; n < 4; ++n) l->add_pf_activation(std::max(0.0, std::sin(p - n * std::numbers::pi / 2)));
+      const std::vector<std::string> muscles =
+          leg.fore ? std::vector<std::string>{"SF", "SE", "EE", "EF", "WE", "WF"} : std::vector<std::string>{"IP", "BFA", "BFP", "VA"};
+      for (std::size_t m = 0; m < muscles.size(); ++m) {
+        auto* mu = l->add_muscles();
+        mu->set_name(muscles[m]);
+        mu->set_stimulation(0.5 + 0.5 * std::sin(p + static_cast<double>(m)));
+        mu->set_activation(0.5 + 0.45 * std::sin(p + static_cast<double>(m) - 0.3));
+        mu->set_length(0.05);
+        mu->set_force(10.0);
+      }
+    }
+    log.write(topic::kLocomotionState, ls, stamp, wall(t, 0.7));
+
+    if (k % 4 == 0) {  // 50 Hz odometry
+      v1::Odometry o;
+      o.set_child_frame_id("base_link");
+      set_vec(o.mutable_pose()->mutable_position(), {x, y, 0.42});
+      for (int c = 0; c < 36; ++c) o.add_pose_covariance(c % 7 == 0 ? 1e-3 : 0.0);
+      log.write(topic::kOdometry, o, stamp, wall(t, 0.8));
+    }
+    if (k % 20 == 10) {  // 10 Hz laser scans, left and right
+      for (const auto name : {topic::kLrfLeftScan, topic::kLrfRightScan}) {
+        v1::LaserScan scan;
+        scan.set_angle_min(-2.09);
+        scan.set_angle_max(2.09);
+        for (int r = 0; r < 683; ++r) scan.add_ranges(static_cast<float>(1.0 + 0.5 * std::sin(r * 0.01 + t)));
+        log.write(name, scan, stamp, wall(t, 0.9));
+      }
+    }
+    if (k % 13 == 0) {  // 15.4 Hz attention: topology (~130 kB), surfaces (~170 kB), affordances
+      auto g = topology_frame(frame++, 25, 10, 40);
+      topo_stamps.push_back(stamp);
+      topo_nodes.push_back(g.nodes_size());
+      topo_edges.push_back(g.edges_size());
+      topo_spheres.push_back(g.attention_size());
+      log.write(topic::kTopology, g, stamp, wall(t, 1.0));
+      v1::Surfaces s;
+      auto* region = s.add_surfaces();
+      region->set_id(1);
+      region->set_label(v1::SURFACE_LABEL_SAFE_GROUND);
+      for (int i = 0; i < 84'000; ++i) s.add_facet_node_ids(static_cast<std::uint32_t>(128 + (i * 7) % 16'000));
+      log.write(topic::kSurfaces, s, stamp, wall(t, 1.1));
+      v1::Affordances a;
+      log.write(topic::kAffordances, a, stamp, wall(t, 1.2));
+    }
+    if (k % 52 == 26) {  // 3.8 Hz ToF preview cloud (~115 kB)
+      v1::PointCloud cloud;
+      cloud.set_width(9600);
+      cloud.set_height(1);
+      for (int i = 0; i < 3 * 9600; ++i) cloud.add_xyz(static_cast<float>(0.001 * (i % 997)));
+      log.write(topic::kTofCloudPreview, cloud, stamp, wall(t, 1.3));
+    }
+    if (k % 89 == 44) {  // 2.25 Hz heartbeats of ten services; attention is down for 3 s after its restart at 60 s
+      for (std::size_t i = 0; i < services.size(); ++i) {
+        if (services[i] == "attention" && t > 60.0 && t < 63.0) continue;
+        heartbeat(services[i], stamp, wall(t, 2.0 + 0.1 * static_cast<double>(i)));
+      }
+    }
+    if (k == 60 * kHz) {
+      event("exited", "attention", 0, wall(t, 3.0));
+      event("restart_scheduled", "attention", 0, wall(t, 3.1));
+    }
+    if (k == 30 * kHz) event("note", "wall_clock_node", wall(t, 3.0), wall(t, 3.2));  // a node on the wall clock: an epoch stamp
+    if (k % (kHz * 12) == 25 && paths < 12) {
+      v1::Path p;
+      p.mutable_header()->set_frame_id("map");
+      for (int i = 0; i <= 8; ++i) {
+        auto* pose = p.add_poses();
+        set_vec(pose->mutable_position(), {x + (5.0 - x) * i / 8, y + (1.0 - y) * i / 8, 0.0});
+      }
+      p.set_planner("neural");
+      log.write(topic::kPath, p, stamp, wall(t, 3.3));
+      ++paths;
+    }
+  }
+  v1::ScenarioResult result;
+  result.set_scenario("main_job_shape");
+  result.set_seed(42);
+  auto* c = result.add_criteria();
+  c->set_name("reach_goal");
+  c->set_passed(false);
+  c->set_value(std::hypot(5.0 - x, 1.0 - y));
+  c->set_threshold(0.35);
+  c->set_unit("m");
+  result.set_success(false);
+  result.set_sim_duration_ns(sim(seconds));
+  result.set_wall_duration_ns(std::llround(seconds / kRtf * 1e9));
+  std::ostringstream d;
+  d << std::setprecision(17) << distance;
+  kv(result.mutable_metrics(), "distance_m", d.str());
+  kv(result.mutable_metrics(), "falls", "0");
+  log.write(topic::kScenarioResult, result, sim(seconds), wall(seconds, 5.0));
+  for (std::size_t i = 0; i < services.size(); ++i) event("stopped", services[i], 0, wall(seconds, 10.0 + static_cast<double>(i)));
+  log.close();
+
+  std::ofstream j(base + ".json");
+  j << std::setprecision(17) << "{\n  \"seconds\": " << seconds << ",\n  \"sim_time\": true,\n  \"recorded_s\": "
+    << (wall(seconds, 10.0 + static_cast<double>(services.size() - 1)) - kT0) / 1e9 << ",\n  \"topics\": {";
+  bool first = true;
+  for (const auto& [name, n] : log.counts()) {
+    j << (first ? "" : ",") << "\n    " << json_string(name) << ": " << n;
+    first = false;
+  }
+  j << "\n  },\n  \"gait_source\": \"/sim/ground_truth\",\n  \"legs\": {";
+  int footfalls = 0, bars = 0;
+  first = true;
+  for (const auto& leg : leg_names) {
+    const auto st = stances(contacts[leg]);
+    int ff = 0;
+    for (const auto& s : st) ff += s.footfall ? 1 : 0;
+    footfalls += ff;
+    bars += static_cast<int>(st.size());
+    j << (first ? "" : ",") << "\n    " << json_string(leg) << ": {\"stances\": " << st.size() << ", \"footfalls\": " << ff << "}";
+    first = false;
+  }
+  j << "\n  },\n  \"footfalls\": " << footfalls << ",\n  \"stances\": " << bars << ",\n  \"gait_labels\": 0,\n";
+  j << "  \"topology\": {\"stamps_ns\": [";
+  for (std::size_t i = 0; i < topo_stamps.size(); ++i) j << (i ? ", " : "") << topo_stamps[i];
+  j << "], \"nodes\": [";
+  for (std::size_t i = 0; i < topo_nodes.size(); ++i) j << (i ? ", " : "") << topo_nodes[i];
+  j << "], \"edges\": [";
+  for (std::size_t i = 0; i < topo_edges.size(); ++i) j << (i ? ", " : "") << topo_edges[i];
+  j << "], \"spheres\": [";
+  for (std::size_t i = 0; i < topo_spheres.size(); ++i) j << (i ? ", " : "") << topo_spheres[i];
+  j << "]},\n  \"services\": {";
+  first = true;
+  for (const auto& name : services) {
+    j << (first ? "" : ",") << "\n    " << json_string(name) << ": {\"beats\": " << beats[name] << ", \"restarts\": " << restarts[name] << "}";
+    first = false;
+  }
+  j << "\n  },\n  \"joints\": " << robot.joints().size() << ",\n";
+  j << "  \"scenario\": {\"success\": false, \"criteria\": 1, \"falls\": 0, \"distance_m\": " << distance << "}\n}\n";
+  std::cout << "dashboard_fixture: wrote " << base << ".mcap (main-job shape, " << seconds << " s simulated; footfalls " << footfalls << ")\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::cout << "usage: dashboard_fixture <out base path> [seconds]\n"
+                 "       dashboard_fixture --main-job <out base path> [seconds (150)]\n"
                  "Writes <base>.mcap (a trotting run of the plant plus synthetic service topics),\n"
                  "<base>.json (what the dashboard must show) and <base>.expected.jsonl (every\n"
-                 "message as protobuf JSON, for the decoding test).\n";
+                 "message as protobuf JSON, for the decoding test). --main-job: a log of the\n"
+                 "main job's topics, rates, sizes and length, on simulated stamps (<base>.mcap, .json).\n";
     return argc < 2 ? 2 : 0;
+  }
+  if (std::string(argv[1]) == "--main-job") {
+    if (argc < 3) return 2;
+    try {
+      if (const auto dir = std::filesystem::path(argv[2]).parent_path(); !dir.empty()) std::filesystem::create_directories(dir);
+      return write_main_job(argv[2], argc > 3 ? std::stod(argv[3]) : 150.0);
+    } catch (const std::exception& e) {
+      std::cerr << "dashboard_fixture: " << e.what() << "\n";
+      return 1;
+    }
   }
   const std::string base = argv[1];
   const double seconds = argc > 2 ? std::stod(argv[2]) : 4.0;

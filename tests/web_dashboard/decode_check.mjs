@@ -13,7 +13,7 @@ if (!expectedPath) {
   console.error("usage: decode_check.mjs <web_dashboard dir> <log.mcap> <expected.jsonl>");
   process.exit(2);
 }
-const { loadLog } = await import(pathToFileURL(path.join(dashDir, "src", "log.js")).href);
+const { bytesSource, openLog } = await import(pathToFileURL(path.join(dashDir, "src", "log.js")).href);
 
 // protobufjs's JSON form: int64 as decimal strings, enums by name, NaN/Infinity as strings;
 // unset sub-messages come out null where protobuf's JSON printer leaves them out.
@@ -50,14 +50,20 @@ function diff(got, want, where = "") {
   return got === want ? null : `${where}: got ${JSON.stringify(got)}, want ${JSON.stringify(want)}`;
 }
 
-const log = await loadLog(await readFile(logPath));
+const log = await openLog(bytesSource(await readFile(logPath)));
 const expected = (await readFile(expectedPath, "utf8")).split("\n").filter(Boolean).map((l) => JSON.parse(l));
 const decoded = new Map();
 const perTopic = {};
+// One pass over every topic, as the dashboard reads the topics of its panels.
+const handlers = {};
 for (const topic of log.topics.keys()) {
-  for (const e of log.messages(topic, OPTIONS)) decoded.set(`${topic}#${e.sequence}`, dropNulls(e.msg));
-  perTopic[topic] = log.count(topic);
+  perTopic[topic] = 0;
+  handlers[topic] = (e) => {
+    decoded.set(`${topic}#${e.sequence}`, dropNulls(e.msg));
+    ++perTopic[topic];
+  };
 }
+await log.scan(handlers, { options: OPTIONS });
 const problems = [];
 let compared = 0;
 for (const x of expected) {

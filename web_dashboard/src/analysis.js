@@ -28,6 +28,59 @@ export function indexAt(entries, time) {
   return best;
 }
 
+// Index of the last value <= time in a sorted array of numbers; -1 before the first.
+export function lastAtOrBefore(times, time) {
+  let lo = 0;
+  let hi = times.length - 1;
+  let best = -1;
+  while (lo <= hi) {
+    const mid = (lo + hi) >> 1;
+    if (times[mid] <= time) {
+      best = mid;
+      lo = mid + 1;
+    } else hi = mid - 1;
+  }
+  return best;
+}
+
+// Minimum and maximum of numbers by a loop: spreading a large array into Math.min/max
+// overflows the call stack (a log of the main job has millions of samples).
+export function extent(values, into = [Infinity, -Infinity]) {
+  for (const v of values) {
+    if (v < into[0]) into[0] = v;
+    if (v > into[1]) into[1] = v;
+  }
+  return into;
+}
+
+// Entries (objects with t) in time order: stamps of several publishers on one topic interleave.
+export function byTime(entries) {
+  for (let i = 1; i < entries.length; ++i) if (entries[i].t < entries[i - 1].t) return entries.sort((a, b) => a.t - b.t);
+  return entries;
+}
+
+// Contact samples of one leg, kept compact: the first sample, every change and the last sample
+// are all that the footfall rule looks at (a run starts at its first contact sample and ends at
+// the next sample without contact, or at the last sample).
+export class ContactTrack {
+  constructor() {
+    this.samples = [];
+    this.last = null;
+  }
+
+  add(ns, contact) {
+    const prev = this.samples[this.samples.length - 1];
+    if (!prev || prev.contact !== contact) {
+      this.samples.push({ ns, contact });
+      this.last = null;
+    } else this.last = { ns, contact };
+  }
+
+  get all() {
+    return this.last ? [...this.samples, this.last] : this.samples;
+  }
+}
+
 // The entry in effect at `time`: the last one at or before it, else the first.
 export function entryAt(entries, time) {
   if (!entries.length) return null;
@@ -39,18 +92,18 @@ export function legOf(name) {
   return String(name).split("_")[0];
 }
 
-// Contact samples per leg: {leg: [{ns, contact}]}, from /sim/ground_truth feet (the plant's
-// contact flag) when present, else /sensors/foot_contacts (touch switch or normal force).
+// Ground contact of a foot: the plant's flag in /sim/ground_truth, the touch switch or normal
+// force in /sensors/foot_contacts.
+export const truthContact = (f) => Boolean(f.contact);
+export const boardContact = (f) => Boolean(f.touch) || num(f.normal_force) >= FOOT_CONTACT_FORCE_N;
+
+// Contact samples per leg: {leg: [{ns, contact}]}, from /sim/ground_truth feet when present,
+// else /sensors/foot_contacts.
 export function contactSamples(groundTruth, footContacts) {
   const out = {};
   const source = groundTruth.length ? "/sim/ground_truth" : footContacts.length ? "/sensors/foot_contacts" : null;
-  const add = (leg, ns, contact) => (out[leg] ??= []).push({ ns, contact });
-  if (source === "/sim/ground_truth") {
-    for (const e of groundTruth) for (const f of e.msg.feet) add(legOf(f.name), e.ns, Boolean(f.contact));
-  } else if (source) {
-    for (const e of footContacts)
-      for (const f of e.msg.feet) add(legOf(f.name), e.ns, Boolean(f.touch) || num(f.normal_force) >= FOOT_CONTACT_FORCE_N);
-  }
+  const [entries, contact] = source === "/sim/ground_truth" ? [groundTruth, truthContact] : [footContacts, boardContact];
+  if (source) for (const e of entries) for (const f of e.msg.feet) (out[legOf(f.name)] ??= []).push({ ns: e.ns, contact: contact(f) });
   return { source, legs: out };
 }
 
@@ -85,22 +138,12 @@ export function stances(samples) {
     .map((r) => ({ start: r.start, end: r.end, footfall: !r.first }));
 }
 
-export function gait(groundTruth, footContacts) {
-  const { source, legs } = contactSamples(groundTruth, footContacts);
-  const perLeg = {};
-  for (const [leg, samples] of Object.entries(legs)) perLeg[leg] = stances(samples);
-  return { source, legs: perLeg };
-}
-
-// Annotation stretches of one kind, mapped onto the log's time line (the annotation's own
-// stamps may be simulation time while the log time is wall time: keep its duration).
-export function annotations(entries, kind) {
-  return entries
-    .filter((e) => e.msg.kind === kind)
-    .map((e) => {
-      const duration = Math.max(0, Number(BigInt(e.msg.end_ns) - BigInt(e.msg.header?.stamp_ns ?? 0)) / 1e9);
-      return { t: e.t, end: e.t + duration, label: e.msg.label, source: e.msg.source, fields: e.msg.fields };
-    });
+// A gait annotation mapped onto the log's time line: the annotation's own stamps may be
+// simulation time while the log time is wall time, so keep its duration; null for other kinds.
+export function annotationOf(e, kind) {
+  if (e.msg.kind !== kind) return null;
+  const duration = Math.max(0, Number(BigInt(e.msg.end_ns) - BigInt(e.msg.header?.stamp_ns ?? 0)) / 1e9);
+  return { t: e.t, end: e.t + duration, label: e.msg.label, source: e.msg.source };
 }
 
 // Roll and pitch (rad) of a quaternion, ZYX convention; null when "not provided" (all zero).
@@ -164,13 +207,6 @@ export function health(heartbeats, events) {
     });
 }
 
-// Length of the x-y path, m.
-export function pathLength(points) {
-  let d = 0;
-  for (let i = 1; i < points.length; ++i) d += Math.hypot(points[i].x - points[i - 1].x, points[i].y - points[i - 1].y);
-  return d;
-}
-
 // Commanded position of `joint` in effect at each of `times` (s): the last command naming the
 // joint at or before it; null before the first.
 export function commandedAt(commands, joint, times) {
@@ -179,8 +215,18 @@ export function commandedAt(commands, joint, times) {
     const j = e.msg.joints.find((c) => c.name === joint);
     if (j) series.push({ t: e.t, v: num(j.position) });
   }
-  return times.map((t) => {
-    const i = indexAt(series, t);
-    return i < 0 ? null : series[i].v;
-  });
+  return valuesAt(series, times);
+}
+
+// The value of a series ([{t, v}] in time order) in effect at each of `times`: the last one at
+// or before it; null before the first. One merge pass, as both are sorted.
+export function valuesAt(series, times) {
+  const out = new Array(times.length);
+  let i = -1;
+  for (let k = 0; k < times.length; ++k) {
+    if (k > 0 && times[k] < times[k - 1]) i = -1;
+    while (i + 1 < series.length && series[i + 1].t <= times[k]) ++i;
+    out[k] = i < 0 ? null : series[i].v;
+  }
+  return out;
 }

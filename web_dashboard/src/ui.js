@@ -54,6 +54,10 @@ export class Panel {
   }
 }
 
+// The time axis every chart shares: its label (simulated or log time) and range, set by
+// main.js once the log is read.
+export const timeAxis = { label: "t (s)", range: null };
+
 // A uPlot chart of series over time (s). `data` = [xs, ys...]. Clicking sets the shared cursor.
 export class TimeChart {
   constructor(container, { series, data, yLabel, onPick, height = 200 }) {
@@ -84,9 +88,9 @@ export class TimeChart {
         height,
         plugins: [cursorLine],
         cursor: { drag: { x: false, y: false } },
-        scales: { x: { time: false } },
-        axes: [{ label: "t (s)" }, { label: yLabel, size: 60 }],
-        series: [{ label: "t (s)", value: (u, v) => fmt(v, 3) }, ...series.map((s, i) => ({ stroke: PALETTE[i % PALETTE.length], width: 1.5, spanGaps: true, ...s, value: (u, v) => fmt(v, 3) }))],
+        scales: { x: { time: false, ...(timeAxis.range ? { range: timeAxis.range } : {}) } },
+        axes: [{ label: timeAxis.label }, { label: yLabel, size: 60 }],
+        series: [{ label: timeAxis.label, value: (u, v) => fmt(v, 3) }, ...series.map((s, i) => ({ stroke: PALETTE[i % PALETTE.length], width: 1.5, spanGaps: true, ...s, value: (u, v) => fmt(v, 3) }))],
       },
       data,
       container,

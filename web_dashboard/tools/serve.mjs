@@ -1,5 +1,6 @@
 // A read-only static HTTP server on 127.0.0.1 for the dashboard and its logs (`felis dashboard
-// --serve` runs it). GET and HEAD only, nothing outside --root, no directory listings.
+// --serve` runs it). GET and HEAD only, nothing outside --root, no directory listings; single
+// byte ranges (Range: bytes=a-b), so that the dashboard reads a large log by its index.
 //   node tools/serve.mjs --root <dir> [--port N (0: any free port)] [--open <path?query>]
 // Prints "serving <root> read-only at http://127.0.0.1:<port>/" and the URL to open, then serves
 // until SIGINT/SIGTERM.
@@ -67,11 +68,26 @@ const server = http.createServer(async (req, res) => {
     res.writeHead(404, { "Content-Type": "text/plain" }).end(`not found: ${url.pathname}\n`);
     return;
   }
-  res.writeHead(200, {
+  const headers = {
     "Content-Type": TYPES[path.extname(found.file).toLowerCase()] ?? "application/octet-stream",
-    "Content-Length": found.size,
     "Cache-Control": "no-cache",
-  });
+    "Accept-Ranges": "bytes",
+  };
+  const range = /^bytes=(\d*)-(\d*)$/.exec(req.headers.range ?? "");
+  if (range && (range[1] || range[2])) {
+    // bytes=a-b, bytes=a- (to the end), bytes=-n (the last n bytes)
+    const start = range[1] ? Number(range[1]) : Math.max(0, found.size - Number(range[2]));
+    const end = range[1] && range[2] ? Math.min(Number(range[2]), found.size - 1) : found.size - 1;
+    if (start > end || start >= found.size) {
+      res.writeHead(416, { ...headers, "Content-Range": `bytes */${found.size}` }).end();
+      return;
+    }
+    res.writeHead(206, { ...headers, "Content-Length": end - start + 1, "Content-Range": `bytes ${start}-${end}/${found.size}` });
+    if (req.method === "HEAD") res.end();
+    else createReadStream(found.file, { start, end }).pipe(res);
+    return;
+  }
+  res.writeHead(200, { ...headers, "Content-Length": found.size });
   if (req.method === "HEAD") res.end();
   else createReadStream(found.file).pipe(res);
 });

@@ -1,5 +1,5 @@
 // IMU tilt: roll and pitch (deg) of the /sensors/imu orientation.
-import { entryAt, tilt } from "../analysis.js";
+import { lastAtOrBefore, tilt } from "../analysis.js";
 import { Panel, TimeChart, fmt } from "../ui.js";
 
 const DEG = 180 / Math.PI;
@@ -7,9 +7,24 @@ const DEG = 180 / Math.PI;
 export class ImuPanel {
   constructor(container, log, setCursor) {
     this.p = new Panel(container, "imu", "IMU tilt", ["/sensors/imu"]);
-    this.samples = log.messages("/sensors/imu").map((e) => ({ t: e.t, tilt: tilt(e.msg.orientation) })).filter((s) => s.tilt);
-    this.p.counts({ count: this.samples.length });
-    if (!this.samples.length) {
+    this.setCursor = setCursor;
+    this.ts = [];
+    this.roll = [];
+    this.pitch = [];
+    this.handlers = {
+      "/sensors/imu": (e) => {
+        const a = tilt(e.msg.orientation);
+        if (!a) return;
+        this.ts.push(e.t);
+        this.roll.push(a.roll * DEG);
+        this.pitch.push(a.pitch * DEG);
+      },
+    };
+  }
+
+  build() {
+    this.p.counts({ count: this.ts.length });
+    if (!this.ts.length) {
       this.p.empty("No /sensors/imu orientation in this log.");
       return;
     }
@@ -19,15 +34,15 @@ export class ImuPanel {
     this.chart = new TimeChart(box, {
       yLabel: "deg",
       series: [{ label: "roll" }, { label: "pitch" }],
-      data: [this.samples.map((s) => s.t), this.samples.map((s) => s.tilt.roll * DEG), this.samples.map((s) => s.tilt.pitch * DEG)],
-      onPick: setCursor,
+      data: [this.ts, this.roll, this.pitch],
+      onPick: this.setCursor,
     });
   }
 
   update(t) {
     if (!this.chart) return;
     this.chart.setCursor(t);
-    const s = entryAt(this.samples, t);
-    this.p.read(`at ${fmt(s.t, 4)} s: roll ${fmt(s.tilt.roll * DEG, 2)}°, pitch ${fmt(s.tilt.pitch * DEG, 2)}°`);
+    const i = Math.max(0, lastAtOrBefore(this.ts, t));
+    this.p.read(`at ${fmt(this.ts[i], 4)} s: roll ${fmt(this.roll[i], 2)}°, pitch ${fmt(this.pitch[i], 2)}°`);
   }
 }

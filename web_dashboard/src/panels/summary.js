@@ -1,6 +1,6 @@
 // Scenario summary from /sim/scenario_result (result, criteria, distance, falls, duration), with
 // the ground-truth distance walked up to the cursor.
-import { entryAt, indexAt, num, pathLength } from "../analysis.js";
+import { lastAtOrBefore, num } from "../analysis.js";
 import { Panel, el, fmt } from "../ui.js";
 
 const metric = (r, key) => r.metrics.find((m) => m.key === key)?.value;
@@ -8,16 +8,39 @@ const metric = (r, key) => r.metrics.find((m) => m.key === key)?.value;
 export class SummaryPanel {
   constructor(container, log) {
     this.p = new Panel(container, "summary", "Scenario", ["/sim/scenario_result", "/sim/ground_truth"]);
-    const results = log.messages("/sim/scenario_result");
-    this.truth = log.messages("/sim/ground_truth").map((e) => ({ t: e.t, ...pos(e) }));
-    this.p.counts({ count: results.length, criteria: results.length ? results[results.length - 1].msg.criteria.length : 0 });
-    if (!results.length) {
+    this.results = 0;
+    this.result = null;
+    // x-y path of the base as columns, with the distance walked up to each pose.
+    this.ts = [];
+    this.xs = [];
+    this.ys = [];
+    this.walked = [];
+    this.handlers = {
+      "/sim/scenario_result": (e) => {
+        ++this.results;
+        this.result = e.msg;
+      },
+      "/sim/ground_truth": (e) => {
+        const p = e.msg.base?.pose?.position;
+        const x = num(p?.x), y = num(p?.y), k = this.xs.length;
+        this.walked.push(k ? this.walked[k - 1] + Math.hypot(x - this.xs[k - 1], y - this.ys[k - 1]) : 0);
+        this.ts.push(e.t);
+        this.xs.push(x);
+        this.ys.push(y);
+      },
+    };
+  }
+
+  build() {
+    const r = this.result;
+    this.p.counts({ count: this.results, criteria: r ? r.criteria.length : 0 });
+    if (!r) {
       this.p.empty("No /sim/scenario_result in this log (not a scenario run, or it ended early).");
       return;
     }
     this.p.filled();
-    const r = results[results.length - 1].msg;
-    const falls = metric(r, "falls") ?? (r.criteria.find((c) => c.name === "no_fall") ? String(r.criteria.find((c) => c.name === "no_fall").value) : "–");
+    const noFall = r.criteria.find((c) => c.name === "no_fall");
+    const falls = metric(r, "falls") ?? (noFall ? String(noFall.value) : "–");
     const distance = metric(r, "distance_m");
     this.p.root.dataset.result = r.success ? "success" : "failure";
     const facts = el(
@@ -37,15 +60,9 @@ export class SummaryPanel {
   }
 
   update(t, log) {
-    if (this.p.root.dataset.empty === "true") return;
-    const i = indexAt(this.truth, t);
-    const walked = i >= 0 ? pathLength(this.truth.slice(0, i + 1)) : 0;
-    const here = entryAt(this.truth, t);
-    this.p.read(`t = ${fmt(t, 3)} s of ${fmt(log.durationS, 3)} s` + (here ? `; walked ${fmt(walked, 3)} m, at (${fmt(here.x, 2)}, ${fmt(here.y, 2)}) m` : ""));
+    if (!this.result) return;
+    const i = lastAtOrBefore(this.ts, t);
+    const here = this.ts.length ? Math.max(0, i) : -1;
+    this.p.read(`t = ${fmt(t, 3)} s of ${fmt(log.durationS, 3)} s` + (here >= 0 ? `; walked ${fmt(i >= 0 ? this.walked[i] : 0, 3)} m, at (${fmt(this.xs[here], 2)}, ${fmt(this.ys[here], 2)}) m` : ""));
   }
-}
-
-function pos(e) {
-  const p = e.msg.base?.pose?.position;
-  return { x: num(p?.x), y: num(p?.y) };
 }

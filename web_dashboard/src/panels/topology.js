@@ -3,7 +3,7 @@
 // forward (red), y left (green), z up (blue). Drag to orbit, wheel to zoom.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
-import { indexAt, num } from "../analysis.js";
+import { byTime, indexAt, num } from "../analysis.js";
 import { Panel, el, fmt } from "../ui.js";
 
 const LABELS = {
@@ -19,7 +19,16 @@ const LABELS = {
 export class TopologyPanel {
   constructor(container, log) {
     this.p = new Panel(container, "topology", "GNG topology (3D)", ["/micro/attention/topology"]);
-    this.frames = log.messages("/micro/attention/topology");
+    this.log = log;
+    // Frames are large (a main-job frame is ~130 kB): only their times are kept, the frame at the
+    // cursor is read back from the log (src/log.js messageAt).
+    this.frames = [];
+    this.stampOnly = { "/micro/attention/topology": (e) => this.frames.push({ t: e.t, ref: e.ref }) };
+    this.cache = new Map();
+  }
+
+  build() {
+    byTime(this.frames);
     this.p.counts({ count: this.frames.length });
     if (!this.frames.length) {
       this.p.empty("No /micro/attention/topology in this log (attention not running or not recorded).");
@@ -43,34 +52,58 @@ export class TopologyPanel {
     // z up, like base_link.
     this.camera = new THREE.PerspectiveCamera(50, 560 / 320, 0.01, 100);
     this.camera.up.set(0, 0, 1);
-    const all = this.frames.flatMap((f) => f.msg.nodes.map((n) => n.position));
-    const c = new THREE.Vector3(avg(all, "x"), avg(all, "y"), avg(all, "z"));
-    const radius = Math.max(0.3, ...all.map((q) => Math.hypot(num(q.x) - c.x, num(q.y) - c.y, num(q.z) - c.z)));
-    this.camera.position.set(c.x - 1.3 * radius, c.y - 1.5 * radius, c.z + 1.1 * radius);
     this.controls = new OrbitControls(this.camera, canvas);
-    this.controls.target.copy(c);
-    this.controls.update();
     this.controls.addEventListener("change", () => this.render());
     this.scene.add(new THREE.AxesHelper(0.2));
-    // A 0.1 m grid under the graph, in the x-y plane of base_link.
-    const grid = new THREE.GridHelper(Math.ceil(4 * radius * 10) / 10, Math.ceil(4 * radius * 10), 0xcccccc, 0xeeeeee);
-    grid.rotation.x = Math.PI / 2;
-    grid.position.set(c.x, c.y, Math.min(...all.map((q) => num(q.z))) - 0.01);
-    this.scene.add(grid);
     this.group = new THREE.Group();
     this.scene.add(this.group);
   }
 
-  render() {
-    this.renderer?.render(this.scene, this.camera);
+  // The view is fitted to the first frame with nodes that is shown, then kept (orbit freely).
+  fit(nodes) {
+    const c = new THREE.Vector3(avg(nodes, "x"), avg(nodes, "y"), avg(nodes, "z"));
+    let radius = 0.3, zMin = Infinity;
+    for (const n of nodes) {
+      const q = n.position;
+      radius = Math.max(radius, Math.hypot(num(q.x) - c.x, num(q.y) - c.y, num(q.z) - c.z));
+      zMin = Math.min(zMin, num(q.z));
+    }
+    this.camera.position.set(c.x - 1.3 * radius, c.y - 1.5 * radius, c.z + 1.1 * radius);
+    this.controls.target.copy(c);
+    this.controls.update();
+    // A 0.1 m grid under the graph, in the x-y plane of base_link.
+    const grid = new THREE.GridHelper(Math.ceil(4 * radius * 10) / 10, Math.ceil(4 * radius * 10), 0xcccccc, 0xeeeeee);
+    grid.rotation.x = Math.PI / 2;
+    grid.position.set(c.x, c.y, zMin - 0.01);
+    this.scene.add(grid);
+    this.fitted = true;
+  }
+
+  // The frame `index`, decoded; the last few are kept so that moving back and forth is quick.
+  frame(index) {
+    if (!this.cache.has(index)) {
+      this.cache.set(index, this.log.messageAt("/micro/attention/topology", this.frames[index].ref));
+      if (this.cache.size > 8) this.cache.delete(this.cache.keys().next().value);
+    }
+    return this.cache.get(index);
   }
 
   update(t) {
     if (!this.frames.length) return;
     const index = Math.max(0, indexAt(this.frames, t));
+    if (index === this.wanted) return;
+    this.wanted = index;
+    // data-frame is the frame at the cursor; data-shown the one drawn (equal once it is read).
+    this.p.counts({ frame: index });
+    this.frame(index).then(
+      (g) => this.wanted === index && this.show(index, g),
+      (e) => this.wanted === index && this.p.read(`frame ${index + 1}: cannot read it (${e.message ?? e})`),
+    );
+  }
+
+  show(index, g) {
     const f = this.frames[index];
-    const g = f.msg;
-    this.p.counts({ frame: index, nodes: g.nodes.length, edges: g.edges.length, spheres: g.attention.length });
+    this.p.counts({ nodes: g.nodes.length, edges: g.edges.length, spheres: g.attention.length });
     const byLabel = {};
     for (const n of g.nodes) byLabel[n.label] = (byLabel[n.label] ?? 0) + 1;
     this.legend.replaceChildren(
@@ -80,8 +113,16 @@ export class TopologyPanel {
       }),
     );
     this.p.read(`frame ${index + 1}/${this.frames.length} at ${fmt(f.t, 3)} s: ${g.nodes.length} nodes, ${g.edges.length} edges, ${g.attention.length} attention spheres, ${g.iterations} learning steps`);
-    if (!this.renderer || this.shown === index) return;
-    this.shown = index;
+    if (this.renderer) this.draw(g);
+    this.p.counts({ shown: index });
+  }
+
+  render() {
+    this.renderer?.render(this.scene, this.camera);
+  }
+
+  draw(g) {
+    if (!this.fitted && g.nodes.length) this.fit(g.nodes);
     for (const child of [...this.group.children]) {
       this.group.remove(child);
       child.geometry?.dispose();
