@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <memory>
@@ -180,6 +181,12 @@ Eigen::Isometry3d base_pose(const BenchWorld& w, double s) {
 
 double yaw_of(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 
+// The heading of `heading` with the roll and pitch of `tilt` (z-y-x Euler angles).
+Eigen::Matrix3d with_tilt_of(const Eigen::Matrix3d& heading, const Eigen::Matrix3d& tilt) {
+  return Eigen::AngleAxisd(yaw_of(heading), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+         Eigen::AngleAxisd(-yaw_of(tilt), Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
+}
+
 // Synthetic odometry from ground truth: roll and pitch exact (the IMU's), heading = truth + a
 // random walk of `walk` rad/sqrt(m), distance scaled by (1 + scale_error) along the drifted
 // heading. The plant's leg-inertial odometry measured -0.7 % distance and 1.75 % final error
@@ -271,6 +278,9 @@ struct Method {
   Eigen::Isometry3d estimate = Eigen::Isometry3d::Identity();
   Trajectory trajectory;
   double matched = 0;     // topology: sum of matched nodes
+  localization::Covariance covariance = localization::Covariance::Zero();  // topology: last result's
+  int gated = 0;          // topology: corrections refused by the chi-square gate
+  double confident = 0, iterations = 0;  // topology: sums over the judged frames
 };
 
 std::string fixed(double v, int digits = 4) {
@@ -337,6 +347,36 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
     pp.validate();
     attention::PerceptionState ps(pp);
     localization::MatcherParams mp;
+    if (const char* tune = std::getenv("FELIS_MP")) {  // TEMP tuning
+      std::istringstream ts(tune);
+      std::string kv;
+      while (std::getline(ts, kv, ',')) {
+        const auto eq = kv.find('=');
+        const std::string k = kv.substr(0, eq);
+        const double v = std::stod(kv.substr(eq + 1));
+        if (k == "stable_frames") mp.stable_frames = static_cast<int>(v);
+        if (k == "gng_lag") mp.gng_lag = v;
+        if (k == "lag_compensation") mp.lag_compensation = v;
+        if (k == "lag_scale") mp.lag_scale = v;
+        if (k == "merge_weight_cap") mp.merge_weight_cap = v;
+        if (k == "prior_floor_tilt") mp.prior_floor_tilt = v;
+        if (k == "independent_matches") mp.independent_matches = v;
+        if (k == "stable_distance") mp.stable_distance = v;
+        if (k == "stable_fraction") mp.stable_fraction = v;
+        if (k == "stable_angle") mp.stable_angle = v;
+        if (k == "robust_scale") mp.robust_scale = v;
+        if (k == "gate_chi2") mp.gate_chi2 = v;
+        if (k == "prior_floor_translation") mp.prior_floor_translation = v;
+        if (k == "prior_floor_rotation") mp.prior_floor_rotation = v;
+        if (k == "residual_floor") mp.residual_floor = v;
+        if (k == "match_radius") mp.match_radius = v;
+        if (k == "merge_distance") mp.merge_distance = v;
+        if (k == "normal_angle") mp.normal_angle = v;
+        if (k == "max_range") mp.max_range = v;
+      }
+    }
+    // The matcher sees one frame per gng_substeps perception frames: its lag is in judged frames.
+    mp.gng_lag /= o.gng_substeps;
     mp.validate();
 
     std::vector<Method> methods;
@@ -417,9 +457,18 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
         perception_ms.push_back(pms);
         nodes_per_frame.push_back(static_cast<double>(frame_nodes.size()));
       }
+      // The methods start at the first judged frame, once the GNG has organised itself over the
+      // warmup (a map seeded by a GNG still unfolding is rotated for good).
+      if (!judged) continue;
+      const bool first = truth.size() == 1;
       for (Method& m : methods) {
         // Every method starts from its own last estimate moved by the odometry's increment.
-        const Eigen::Isometry3d prior = f == 0 ? gt : Eigen::Isometry3d(m.estimate * odom_increment);
+        Eigen::Isometry3d prior = first ? gt : Eigen::Isometry3d(m.estimate * odom_increment);
+        // The topology's prior takes roll and pitch from the odometry as they are (the IMU's,
+        // against gravity), not chained through its own estimate: a tilt error would turn the
+        // forward motion into climbing.
+        if (m.matcher && !first) prior.linear() = with_tilt_of(prior.linear(), odom.linear());
+        if (std::getenv("FELIS_DIAG") && m.matcher) prior = gt;  // TEMP
         double ms = 0;
         const double c0 = thread_cpu_ms();
         int points = 0;
@@ -427,12 +476,37 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
         if (m.name == "odometry") {
           m.estimate = prior;
         } else if (m.matcher) {
-          localization::Covariance cov = localization::Covariance::Zero();
-          cov.diagonal() << 1e-4, 1e-4, 1e-4, 3e-5, 3e-5, 3e-5;
+          // The prior's covariance: the last result's grown by the odometry's (as the service does),
+          // from the synthetic odometry's own error model at twice its sigmas.
+          const double d = odom_increment.translation().norm();
+          const double st = 2 * std::max(std::abs(o.odom_scale_error), 0.005) * d;
+          const double walk = o.odom_heading_walk * kDeg;
+          localization::Covariance growth = localization::Covariance::Zero();
+          growth.diagonal() << st * st, st * st, st * st, 0, 0, 4 * walk * walk * d;
+          localization::Covariance cov = first ? localization::Covariance(growth) : m.covariance + growth;
+          // Roll and pitch: the IMU's variance (0.1 deg), not the chain's.
+          cov.row(3).setZero();
+          cov.row(4).setZero();
+          cov.col(3).setZero();
+          cov.col(4).setZero();
+          cov(3, 3) = cov(4, 4) = std::pow(0.1 * kDeg, 2);
           t0 = Clock::now();
           const localization::MatchResult r = localization::match_topology(mp, *m.matcher, frame_nodes, prior, cov);
           ms = ms_since(t0);
           m.estimate = r.pose;
+          m.covariance = r.covariance;
+          if (judged) {
+            m.gated += r.gated ? 1 : 0;
+            m.confident += r.confident;
+            m.iterations += r.iterations;
+          }
+          if (std::getenv("FELIS_TRACE")) {
+            const Eigen::Isometry3d e = gt.inverse() * r.pose, ep = gt.inverse() * prior;
+            err << "T " << f << " conf " << r.confident << " match " << r.matched << " it " << r.iterations << " chi2 " << r.chi2
+                << " g " << r.gated << " c " << r.corrected << " err " << e.translation().transpose() << " yaw " << yaw_of(e.linear()) / kDeg
+                << " prior_err " << ep.translation().transpose() << " cons " << r.constrained[0] << r.constrained[1] << r.constrained[5]
+                << " rms " << r.rms_residual << "\n";
+          }
           points = static_cast<int>(frame_nodes.size());
           failed = !r.corrected;
           if (judged) m.matched += r.matched;
@@ -442,7 +516,7 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
           }
           const PeerResult r = m.peer->step(cloud, odom_increment);
           // The peer estimates the increment; the guess it was given is the odometry's.
-          m.estimate = f == 0 ? gt : Eigen::Isometry3d(m.estimate * r.increment);
+          m.estimate = first ? gt : Eigen::Isometry3d(m.estimate * r.increment);
           ms = r.ms;
           points = r.points;
           failed = !r.converged;
@@ -478,7 +552,9 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
           << ",\"cpu_p99_ms\":" << fixed(quantile(m.trajectory.cpu_ms, 0.99)) << ",\"points_mean\":" << fixed(n > 0 ? m.trajectory.points / n : 0, 1)
           << ",\"uncorrected_frames\":" << m.trajectory.failures;
       if (m.matcher) {
-        out << ",\"matched_mean\":" << fixed(n > 0 ? m.matched / n : 0, 1) << ",\"map_nodes\":" << m.matcher->map.size();
+        out << ",\"matched_mean\":" << fixed(n > 0 ? m.matched / n : 0, 1) << ",\"map_nodes\":" << m.matcher->map.size()
+            << ",\"gated_frames\":" << m.gated << ",\"confident_mean\":" << fixed(n > 0 ? m.confident / n : 0, 1)
+            << ",\"iterations_mean\":" << fixed(n > 0 ? m.iterations / n : 0, 1);
       }
       out << "}" << std::endl;
     }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -58,12 +59,37 @@ std::int64_t nearest_similar(const MatcherState& s, const Eigen::Vector3d& p, co
   return best;
 }
 
-// Left-multiplied small motion: translation delta.head<3>(), rotation vector delta.tail<3>().
-Eigen::Isometry3d apply(const Vector6d& delta, const Eigen::Isometry3d& pose) {
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+// The left perturbation about the map origin (the covariance's convention) from one
+// about `c` (the base): t_o = t_c + c x w. About the base, the rotation is not mixed with
+// translation by lever arms of metres, so the degeneracy test compares like with like.
+Covariance about_origin(const Eigen::Vector3d& c) {
+  Covariance a = Covariance::Identity();
+  a.topRightCorner<3, 3>() = skew(c);
+  return a;
+}
+
+// The departure of `pose` from `prior` as a left perturbation about `c`.
+Vector6d departure_about(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& prior, const Eigen::Vector3d& c) {
+  const Eigen::Isometry3d d = pose * prior.inverse();
+  Vector6d e;
+  e.head<3>() = d.translation() - c + d.linear() * c;
+  const Eigen::AngleAxisd aa(d.linear());
+  e.tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+
+// Applies a left perturbation about `c`: translation delta.head<3>(), rotation vector delta.tail<3>().
+Eigen::Isometry3d apply_about(const Vector6d& delta, const Eigen::Vector3d& c, const Eigen::Isometry3d& pose) {
   Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
   const double angle = delta.tail<3>().norm();
   if (angle > 0) step.linear() = Eigen::AngleAxisd(angle, delta.tail<3>() / angle).toRotationMatrix();
-  step.translation() = delta.head<3>();
+  step.translation() = delta.head<3>() + c - step.linear() * c;
   return step * pose;
 }
 
@@ -71,8 +97,12 @@ Eigen::Isometry3d apply(const Vector6d& delta, const Eigen::Isometry3d& pose) {
 
 void MatcherParams::validate() const {
   require(stable_frames >= 1, "stable_frames", stable_frames, "must be >= 1");
+  require(gng_lag >= 0 && gng_lag <= 1000, "gng_lag", gng_lag, "must lie in [0, 1000] frames");
+  require(lag_scale > 0 && std::isfinite(lag_scale), "lag_scale", lag_scale, "must be > 0 m");
+  require(lag_compensation >= 0 && lag_compensation <= 1, "lag_compensation", lag_compensation, "must lie in [0, 1]");
   require(stable_angle > 0 && stable_angle < M_PI, "stable_angle", stable_angle, "must lie in (0, pi) rad");
   require(stable_distance > 0 && std::isfinite(stable_distance), "stable_distance", stable_distance, "must be > 0 m");
+  require(stable_fraction >= 0 && stable_fraction <= 1, "stable_fraction", stable_fraction, "must lie in [0, 1]");
   require(match_radius > 0 && std::isfinite(match_radius), "match_radius", match_radius, "must be > 0 m");
   require(normal_angle > 0 && normal_angle < M_PI_2, "normal_angle", normal_angle, "must lie in (0, pi/2) rad");
   require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
@@ -82,9 +112,18 @@ void MatcherParams::validate() const {
   require(min_matches >= 3, "min_matches", min_matches, "must be >= 3");
   require(merge_distance > 0 && merge_distance <= match_radius, "merge_distance", merge_distance,
           "must lie in (0, match_radius] m");
+  require(merge_weight_cap >= 1, "merge_weight_cap", merge_weight_cap, "must be >= 1");
   require(confidence_observations > 0, "confidence_observations", confidence_observations, "must be > 0");
   require(residual_floor > 0, "residual_floor", residual_floor, "must be > 0 m");
   require(max_range > 0, "max_range", max_range, "must be > 0 m");
+  require(robust_scale > 0 && std::isfinite(robust_scale), "robust_scale", robust_scale, "must be > 0 m");
+  require(independent_matches >= 1, "independent_matches", independent_matches, "must be >= 1");
+  require(prior_floor_translation > 0 && std::isfinite(prior_floor_translation), "prior_floor_translation",
+          prior_floor_translation, "must be > 0 m");
+  require(prior_floor_rotation > 0 && std::isfinite(prior_floor_rotation), "prior_floor_rotation", prior_floor_rotation,
+          "must be > 0 rad");
+  require(prior_floor_tilt > 0 && std::isfinite(prior_floor_tilt), "prior_floor_tilt", prior_floor_tilt, "must be > 0 rad");
+  require(gate_chi2 > 0, "gate_chi2", gate_chi2, "must be > 0 (infinity: no gate)");
 }
 
 MatcherState::MatcherState(const MatcherParams& params) : cell(params.match_radius) { params.validate(); }
@@ -101,40 +140,88 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
                            const Eigen::Isometry3d& prior, const Covariance& prior_covariance) {
   MatchResult result;
   result.pose = prior;
-  result.covariance = prior_covariance;
   ++s.frames;
+  // The prior as used: never more certain than the floors per frame (a standing robot's odometry
+  // grows no covariance, and the match must still be able to move the pose).
+  Covariance prior_used = prior_covariance;
+  prior_used.diagonal().head<3>().array() += p.prior_floor_translation * p.prior_floor_translation;
+  prior_used(3, 3) += p.prior_floor_tilt * p.prior_floor_tilt;
+  prior_used(4, 4) += p.prior_floor_tilt * p.prior_floor_tilt;
+  prior_used(5, 5) += p.prior_floor_rotation * p.prior_floor_rotation;
+  result.covariance = prior_used;
 
-  // 1. Confidence nodes: stable normal and position in the prior's frame over stable_frames frames.
+  // 1. Confidence nodes (Th. 5.1.1): a stable normal, and a plane that stays put in the prior's
+  // frame (motion along the node's own normal, compared over the window with the base's).
   const double stable_dot = std::cos(p.stable_angle);
+  const auto window = static_cast<std::size_t>(p.stable_frames);
+  const Eigen::Vector3d base = prior.translation();
+  // Lag compensation: a node trails the scene by gng_lag frames of the base's motion (first order:
+  // p_true = p - lag (t + w x p), (t, w) the base's motion in base_link since the last frame).
+  const Eigen::Isometry3d increment = s.frames > 1 ? Eigen::Isometry3d(s.last_prior.inverse() * prior) : Eigen::Isometry3d::Identity();
+  s.last_prior = prior;
+  const Eigen::Vector3d lag_t = p.gng_lag * increment.translation();
+  const Eigen::AngleAxisd lag_aa(increment.linear());
+  const Eigen::Vector3d lag_w = p.gng_lag * lag_aa.angle() * lag_aa.axis();
+  s.compensated.resize(frame.size());
   std::vector<const FrameNode*> confident;
-  for (const auto& n : frame) {
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    FrameNode& n = s.compensated[i];
+    n = frame[i];
     if (!n.position.allFinite() || !n.normal.allFinite() || n.position.norm() > p.max_range) continue;
+    const Eigen::Vector3d shift = lag_t + lag_w.cross(n.position);
+    n.lag = std::abs(n.normal.dot(shift));
+    n.position -= p.lag_compensation * shift;
+    n.normal = (n.normal - p.lag_compensation * lag_w.cross(n.normal)).normalized();
     const Eigen::Vector3d pos = prior * n.position;
     const Eigen::Vector3d nor = (prior.linear() * n.normal).normalized();
     auto [it, fresh] = s.tracks.try_emplace(n.gng_id);
     auto& track = it->second;
-    const bool continued = !fresh && track.frame + 1 == s.frames && track.normal.dot(nor) >= stable_dot &&
-                           (track.position - pos).norm() <= p.stable_distance;
+    const bool continued = !fresh && track.frame + 1 == s.frames && track.normal.dot(nor) >= stable_dot;
+    if (!continued) {
+      track.positions.clear();
+      track.bases.clear();
+    }
     track.stable = continued ? track.stable + 1 : 1;
-    track.position = pos;
+    track.positions.push_back(pos);
+    track.bases.push_back(base);
+    if (track.positions.size() > window) {
+      track.positions.erase(track.positions.begin());
+      track.bases.erase(track.bases.begin());
+    }
     track.normal = nor;
     track.frame = s.frames;
-    if (track.stable >= p.stable_frames) confident.push_back(&n);
+    if (track.stable < p.stable_frames) continue;
+    const double moved = std::abs(nor.dot(pos - track.positions.front()));
+    const double base_moved = std::abs(nor.dot(base - track.bases.front()));
+    if (moved <= p.stable_distance + p.stable_fraction * base_moved) confident.push_back(&n);
   }
   if (s.frames % 64 == 0) std::erase_if(s.tracks, [&](const auto& kv) { return kv.second.frame + 1 < s.frames; });
   result.confident = static_cast<int>(confident.size());
 
-  // 2-4. Correspondences and the 6D point-to-plane match, re-found every iteration.
+  // 2-4. Correspondences and the 6D point-to-plane match (Eq. 5.3-5.6), re-found every
+  // iteration, Cauchy-weighted, fused with the prior's information.
   const double min_dot = std::cos(p.normal_angle);
+  // Solved about the prior's base position; covariances in and out are about the map origin.
+  const Covariance to_origin = about_origin(base);
+  Covariance to_base = Covariance::Identity();
+  to_base.topRightCorner<3, 3>() = -skew(base);
+  const Covariance prior_centred = to_base * prior_used * to_base.transpose();
+  const Covariance prior_information = prior_centred.ldlt().solve(Covariance::Identity());
   Eigen::Isometry3d pose = prior;
-  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 6> unconstrained = Eigen::Matrix<double, 6, 6>::Identity();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig;
+  Covariance information = Covariance::Zero();   // the match's, constrained directions, 1/m^2
+  Covariance constrained_projector = Covariance::Zero();
+  Covariance match_covariance = Covariance::Zero();  // pseudo-inverse of `information`
+  Covariance unconstrained = Covariance::Identity();
+  Covariance fused = prior_information;
+  Eigen::SelfAdjointEigenSolver<Covariance> eig;
+  const double c2 = p.robust_scale * p.robust_scale, l2 = p.lag_scale * p.lag_scale;
+  double sigma2 = p.residual_floor * p.residual_floor;
+  bool solved = false;
   if (!s.map.empty() && static_cast<int>(confident.size()) >= p.min_matches) {
     for (int iteration = 0; iteration < p.max_iterations; ++iteration) {
-      information.setZero();
+      Covariance normal = Covariance::Zero();
       Vector6d gradient = Vector6d::Zero();
-      double sum_sq = 0;
+      double sum_sq = 0, sum_w = 0;
       int matched = 0;
       for (const FrameNode* n : confident) {
         const Eigen::Vector3d pm = pose * n->position;
@@ -146,58 +233,71 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
         const double r = m.normal.dot(pm - m.position);
         Vector6d j;
         j.head<3>() = m.normal;
-        j.tail<3>() = pm.cross(m.normal);
-        const double w = 0.5 + 0.5 * m.confidence;
-        information += w * j * j.transpose();
+        j.tail<3>() = (pm - base).cross(m.normal);
+        // Cauchy on the residual and on the lag the node may still carry along its normal.
+        const double w = (0.5 + 0.5 * m.confidence) / ((1.0 + r * r / c2) * (1.0 + n->lag * n->lag / l2));
+        normal += w * j * j.transpose();
         gradient += w * j * r;
-        sum_sq += r * r;
+        sum_sq += w * r * r;
+        sum_w += w;
         ++matched;
       }
       result.matched = matched;
       result.iterations = iteration + 1;
       if (matched < p.min_matches) break;
-      result.rms_residual = std::sqrt(sum_sq / matched);
-      eig.compute(information);
+      result.rms_residual = std::sqrt(sum_sq / sum_w);
+      sigma2 = std::max(result.rms_residual * result.rms_residual, p.residual_floor * p.residual_floor) *
+               std::max(1.0, sum_w / p.independent_matches);
+      // Degeneracy on the match alone: the prior must not hide an unconstrained direction.
+      eig.compute(normal);
       const double largest = eig.eigenvalues().maxCoeff();
-      Vector6d delta = Vector6d::Zero();
-      unconstrained.setZero();
+      information.setZero();
+      constrained_projector.setZero();
+      match_covariance.setZero();
       for (int i = 0; i < 6; ++i) {
         const Vector6d v = eig.eigenvectors().col(i);
-        if (eig.eigenvalues()(i) > p.degenerate_ratio * largest)
-          delta -= (v.dot(gradient) / eig.eigenvalues()(i)) * v;
-        else
-          unconstrained += v * v.transpose();
+        if (eig.eigenvalues()(i) <= p.degenerate_ratio * largest) continue;
+        information += (eig.eigenvalues()(i) / sigma2) * v * v.transpose();
+        match_covariance += (sigma2 / eig.eigenvalues()(i)) * v * v.transpose();
+        constrained_projector += v * v.transpose();
       }
-      pose = apply(delta, pose);
-      result.corrected = true;
+      unconstrained = Covariance::Identity() - constrained_projector;
+      const Vector6d e = departure_about(pose, prior, base);
+      fused = information + prior_information;
+      const Vector6d g = constrained_projector * gradient / sigma2 + prior_information * e;
+      const Vector6d delta = -fused.ldlt().solve(g);
+      pose = apply_about(delta, base, pose);
+      solved = true;
       if (delta.head<3>().norm() < p.converged_translation && delta.tail<3>().norm() < p.converged_rotation) break;
     }
   }
-  if (result.corrected && result.matched >= p.min_matches) {
-    result.pose = pose;
-    const double sigma2 = std::max(result.rms_residual * result.rms_residual, p.residual_floor * p.residual_floor);
-    Covariance measured = Covariance::Zero();
-    const double largest = eig.eigenvalues().maxCoeff();
-    for (int i = 0; i < 6; ++i) {
-      if (eig.eigenvalues()(i) <= p.degenerate_ratio * largest) continue;
-      const Vector6d v = eig.eigenvectors().col(i);
-      measured += (sigma2 / eig.eigenvalues()(i)) * v * v.transpose();
-    }
-    result.covariance = measured + unconstrained * prior_covariance * unconstrained;
+  if (solved && result.matched >= p.min_matches) {
+    const Vector6d e = departure_about(pose, prior, base);
+    // 5. Gate: the correction against the innovation covariance (prior + match).
+    result.chi2 = e.dot((prior_centred + match_covariance).ldlt().solve(e));
     for (int k = 0; k < 6; ++k) result.constrained[k] = unconstrained(k, k) < 0.5;
-  } else {
-    result.corrected = false;
+    if (result.chi2 <= p.gate_chi2) {
+      result.pose = pose;
+      result.covariance = to_origin * fused.ldlt().solve(Covariance::Identity()) * to_origin.transpose();
+      result.covariance = 0.5 * (result.covariance + result.covariance.transpose());
+      result.corrected = true;
+    } else {
+      result.gated = true;
+    }
   }
+  // A gated frame disagrees with its prior: one of them is wrong, so the map is left alone.
+  if (result.gated) return result;
 
-  // 5. Insertion and merging of the confident nodes at the corrected pose.
+  // 6. Insertion and merging of the confident nodes at the corrected pose.
+  const Eigen::Isometry3d insert_pose = std::getenv("FELIS_DIAG2") ? prior : result.pose;  // TEMP
   for (const FrameNode* n : confident) {
-    const Eigen::Vector3d pm = result.pose * n->position;
-    const Eigen::Vector3d nm = (result.pose.linear() * n->normal).normalized();
+    const Eigen::Vector3d pm = insert_pose * n->position;
+    const Eigen::Vector3d nm = (insert_pose.linear() * n->normal).normalized();
     const std::int64_t q = nearest_similar(s, pm, nm, p.merge_distance, min_dot);
     if (q >= 0) {
       MapNode& m = s.map[static_cast<std::size_t>(q)];
       const Eigen::Vector3d old = m.position;
-      const double w = std::min(m.observations, 50.0);  // the map keeps adapting
+      const double w = std::min(m.observations, p.merge_weight_cap);  // the map keeps adapting
       m.position = (w * m.position + pm) / (w + 1);
       m.normal = (w * m.normal + nm).normalized();
       if (n->label != 0) m.label = n->label;
