@@ -5,7 +5,7 @@ felis_executable(felis
 target_include_directories(felis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # felis optimize, felis bench locomotion (tools/optimize, bench/locomotion).
 target_sources(felis PRIVATE src/optimize_command.cpp)
-target_link_libraries(felis PRIVATE felis_optimize felis_bench_locomotion_core)
+target_link_libraries(felis PRIVATE felis_optimize felis_bench_locomotion_core felis_navigation_episode)
 # felis bench attention (bench/attention).
 target_sources(felis PRIVATE src/bench_attention_command.cpp)
 target_link_libraries(felis PRIVATE felis_bench_attention_core)

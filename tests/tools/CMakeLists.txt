@@ -1,2 +1,3 @@
 add_subdirectory(locomotion_episode)
+add_subdirectory(navigation_episode)
 add_subdirectory(optimize)

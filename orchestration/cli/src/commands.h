@@ -86,6 +86,7 @@ struct SimRunOptions {
   // S_STIM of the locomotion motion; none: the scenario's walking_provision, else 2.0.
   std::optional<double> speed_stimulus;
   std::filesystem::path locomotion_params;  // parameter file of the locomotion core; empty: defaults
+  std::filesystem::path behavior_params;    // path follower parameter file (navigate); empty: defaults
   std::optional<std::uint64_t> seed;   // overrides the scenario's
   std::optional<double> duration_s;    // overrides the scenario's
   bool json = false;                   // one JSON document (felis.v1.ScenarioResult) on stdout

@@ -116,14 +116,18 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   sim_run->add_option("--motion", sim_o.motion,
-                      "stand (hold the posture), trot (open loop) or locomotion (the CPG + reflex controller)")
+                      "stand (hold the posture), trot (open loop), locomotion (the CPG + reflex controller) or "
+                      "navigate (planner + path follower + locomotion to the scenario's goal, ground-truth pose)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"stand", "trot", "locomotion"}));
+      ->check(CLI::IsMember({"stand", "trot", "locomotion", "navigate"}));
   sim_run->add_option("--speed", sim_o.speed_stimulus,
                       "Constant S_STIM of --motion locomotion (default: the scenario's walking_provision, else 2)")
       ->check(CLI::Range(0.0, 10.0));
   sim_run->add_option("--params", sim_o.locomotion_params,
-                      "Locomotion parameter file (services/micro/locomotion/config/*.yaml) for --motion locomotion")
+                      "Locomotion parameter file (services/micro/locomotion/config/*.yaml) for --motion locomotion, navigate")
+      ->check(CLI::ExistingFile);
+  sim_run->add_option("--behavior-params", sim_o.behavior_params,
+                      "Path follower parameter file (orchestration/stacks/sim/behavior.yaml) for --motion navigate")
       ->check(CLI::ExistingFile);
   sim_run->add_option("--seed", sim_o.seed, "Seed instead of the scenario's");
   sim_run->add_option("--duration", sim_o.duration_s, "Simulated seconds instead of the scenario's")

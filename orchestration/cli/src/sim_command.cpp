@@ -8,12 +8,14 @@
 #include <iostream>
 
 #include "commands.h"
+#include "felis/behavior/config.h"
 #include "felis/gait/gait_analysis.h"
 #include "felis/locomotion/config.h"
 #include "felis/locomotion/controller.h"
 #include "felis/sim/messages.h"
 #include "felis/sim/runner.h"
 #include "felis/sim/scripted_motion.h"
+#include "felis/tools/navigation_episode.h"
 #include "felis/tools/scenario_walk.h"
 
 namespace felis::cli {
@@ -73,15 +75,30 @@ int sim_run(const SimRunOptions& o) {
   std::vector<v1::SystemEvent> events;
   std::optional<tools::ScenarioDriver> locomotion;
   sim::WalkingProvision provision = scenario.walking_provision.value_or(sim::WalkingProvision{});
-  if (o.speed_stimulus) provision = sim::WalkingProvision{*o.speed_stimulus, 0.0, *o.speed_stimulus, provision.direction};
-  if (o.motion == "locomotion") {
-    try {
-      locomotion.emplace(robot, o.locomotion_params.empty() ? locomotion::LocomotionParams{}
-                                                            : locomotion::load_locomotion_params(o.locomotion_params));
-    } catch (const std::exception& e) {
-      std::cerr << "felis sim run: " << e.what() << "\n";
-      return kExitUsage;
+  if (o.speed_stimulus) provision = sim::WalkingProvision{*o.speed_stimulus, 0.0, *o.speed_stimulus, provision.direction,
+                                                                  provision.turning_rate};
+  std::optional<tools::NavigationDriver> navigation;
+  tools::ScenarioDriver* controller = nullptr;  // the locomotion core, whoever drives it
+  try {
+    const auto locomotion_params = o.locomotion_params.empty() ? locomotion::LocomotionParams{}
+                                                               : locomotion::load_locomotion_params(o.locomotion_params);
+    if (o.motion == "locomotion") controller = &locomotion.emplace(robot, locomotion_params);
+    if (o.motion == "navigate") {
+      tools::NavigationParams nav;
+      if (!o.behavior_params.empty()) nav.follower = behavior::load_path_follower_params(o.behavior_params);
+      navigation.emplace(robot, scenario, locomotion_params, nav);
+      controller = &navigation->locomotion();
+      if (!o.json) {
+        const auto& r = navigation->report();
+        std::cerr << "  planned " << r.planned_length << " m in " << r.path.size() << " waypoints ("
+                  << r.failed_plans << " failed):";
+        for (const auto& w : r.path) std::cerr << " (" << w.x() << ", " << w.y() << ")";
+        std::cerr << "\n";
+      }
     }
+  } catch (const std::exception& e) {
+    std::cerr << "felis sim run: " << e.what() << "\n";
+    return kExitUsage;
   }
   gait::GaitRecording gait_samples;
   gait_samples.reserve(static_cast<std::size_t>(scenario.duration / scenario.control_period) + 1);
@@ -89,16 +106,18 @@ int sim_run(const SimRunOptions& o) {
   auto last_progress = start;
   while (!run.finished()) {
     if (o.motion == "trot") sim::trot_targets(robot, trot, run.time(), commands);
+    if (navigation) navigation->command(run, commands);
     if (locomotion)
-      locomotion->command(run.measurements(), provision.speed_stimulus_at(run.time()), provision.direction, commands);
+      locomotion->command(run.measurements(), provision.speed_stimulus_at(run.time()), provision.direction, commands,
+                          provision.turning_rate);
     run.set_commands(commands);
     run.step();
     const auto& m = run.measurements();
     for (const auto& e : m.events) {
       sim::fill_event(e, events.emplace_back());
-      if (locomotion && e.kind == "leg_injured") {
+      if (controller && e.kind == "leg_injured") {
         for (const auto& [k, v] : e.fields)
-          if (k == "leg") locomotion->injure(v);
+          if (k == "leg") controller->injure(v);
       }
       if (!o.json) std::cerr << "  " << std::fixed << e.t << " s  " << e.text << "\n";
     }
@@ -107,8 +126,16 @@ int sim_run(const SimRunOptions& o) {
     if (o.progress && Clock::now() - last_progress > std::chrono::seconds(2)) {
       last_progress = Clock::now();
       const double wall = std::chrono::duration<double>(last_progress - start).count();
-      std::fprintf(stderr, "  %.1f / %.1f s simulated (%.1fx real time)\n", run.time(), scenario.duration,
+      std::fprintf(stderr, "  %.1f / %.1f s simulated (%.1fx real time)", run.time(), scenario.duration,
                    run.time() / wall);
+      if (navigation) {
+        const auto& b = run.truth().base.position;
+        const auto& p = navigation->provision();
+        std::fprintf(stderr, ", at (%.2f, %.2f), %s, %.3f m/s, %.3f rad/s", b.x(), b.y(),
+                     std::string(behavior::to_string(navigation->report().status)).c_str(), p.sagittal_speed,
+                     p.turning_rate);
+      }
+      std::fputc('\n', stderr);
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
@@ -118,6 +145,20 @@ int sim_run(const SimRunOptions& o) {
     auto* kv = result.add_metrics();
     kv->set_key(std::string("duty_factor_") + robot.legs()[i].name);
     kv->set_value(std::to_string(gait_analysis.duty_factor[i]));
+  }
+  if (navigation) {
+    const auto& r = navigation->report();
+    const auto metric = [&result](const char* key, const std::string& value) {
+      auto* kv = result.add_metrics();
+      kv->set_key(key);
+      kv->set_value(value);
+    };
+    metric("plans", std::to_string(r.plans));
+    metric("failed_plans", std::to_string(r.failed_plans));
+    metric("obstacle_reports", std::to_string(r.obstacle_reports));
+    metric("planned_length_m", std::to_string(r.planned_length));
+    metric("follow_status", std::string(behavior::to_string(r.status)));
+    metric("arrived_at_s", std::to_string(r.arrived_at));
   }
   auto* strides = result.add_metrics();
   strides->set_key("strides");

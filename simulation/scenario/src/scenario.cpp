@@ -334,12 +334,13 @@ Scenario Parser::document(const YAML::Node& root) {
   if (m.has("success")) s.success = success(m.map("success"), s);
   if (m.has("walking_provision")) {
     const Map w = m.map("walking_provision");
-    w.allow({"speed_stimulus", "ramp", "max", "direction"});
+    w.allow({"speed_stimulus", "ramp", "max", "direction", "turning_rate"});
     WalkingProvision p;
     p.speed_stimulus = w.number_or("speed_stimulus", Range::closed(0, 10), p.speed_stimulus);
     p.ramp = w.number_or("ramp", Range::closed(-10, 10), p.ramp);
     p.max = w.number_or("max", Range::closed(0, 10), p.max);
     p.direction = w.number_or("direction", Range::closed(-1, 1), p.direction);
+    p.turning_rate = w.number_or("turning_rate", Range::closed(-5, 5), p.turning_rate);
     if (p.max < p.speed_stimulus) w.fail("max", fmt(p.max) + " is below speed_stimulus " + fmt(p.speed_stimulus));
     s.walking_provision = p;
   }
@@ -698,12 +699,16 @@ ScenarioOutcome evaluate(const Scenario& s, const World& w, const std::vector<Ba
   o.min_base_height = trajectory.empty() ? nan : std::numeric_limits<double>::infinity();
   Eigen::Vector2d start(s.start.x, s.start.y);
   if (!trajectory.empty()) start = trajectory.front().position.head<2>();
+  double previous_yaw = s.start.yaw;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const BaseSample& b = trajectory[i];
     if (i > 0) o.path_length += (b.position.head<2>() - trajectory[i - 1].position.head<2>()).norm();
     const Eigen::Matrix3d r = b.orientation.normalized().toRotationMatrix();
     const double yaw = std::atan2(r(1, 0), r(0, 0));
     o.max_heading_drift = std::max(o.max_heading_drift, std::abs(wrap(yaw - s.start.yaw)));
+    if (i == 0) o.heading_change = wrap(yaw - s.start.yaw);
+    else o.heading_change += wrap(yaw - previous_yaw);
+    previous_yaw = yaw;
     const double tilt = std::acos(std::clamp(r(2, 2), -1.0, 1.0));
     o.max_tilt = std::max(o.max_tilt, tilt);
     const double support = support_height(w, b.position.x(), b.position.y(), b.t);

@@ -248,6 +248,7 @@ v1::ScenarioResult make_result(const Runner& run, const std::vector<v1::SystemEv
   add_field(*r.mutable_metrics(), "falls", o.fell ? "1" : "0");
   if (o.fall_time) add_field(*r.mutable_metrics(), "fall_time_s", number(*o.fall_time));
   add_field(*r.mutable_metrics(), "max_heading_drift_deg", number(o.max_heading_drift / kDeg));
+  add_field(*r.mutable_metrics(), "heading_change_deg", number(o.heading_change / kDeg));
   add_field(*r.mutable_metrics(), "max_tilt_deg", number(o.max_tilt / kDeg));
   add_field(*r.mutable_metrics(), "min_base_height_m", number(o.min_base_height));
   if (sc.goal) add_field(*r.mutable_metrics(), "final_goal_distance_m", number(o.final_goal_distance));

@@ -1,6 +1,9 @@
 // tools/locomotion_episode: scenario files run with the locomotion core through the sensor models.
 #include <gtest/gtest.h>
 
+#include <numbers>
+
+#include "felis/locomotion/config.h"
 #include "felis/robot/robot_description.h"
 #include "felis/sim/scenario.h"
 #include "felis/tools/scenario_walk.h"
@@ -48,4 +51,29 @@ TEST(ScenarioWalk, InjuryEventSetsTheLegsNociceptor) {
   EXPECT_EQ(driver.inputs().nociceptor[3], 1.0);
   EXPECT_EQ(driver.inputs().nociceptor[0], 0.0);
   EXPECT_EQ(commands.size(), robot().joints().size());
+}
+
+// The steering of a path follower (config/steering.yaml: the differential stride, README
+// "Turning"): a commanded turning rate of +-0.1 rad/s at S_STIM 1 turns the robot the commanded
+// way. Measured on flat ground, seeds 1 and 2: 24-32 deg in 20 s, a quarter of the command.
+TEST(ScenarioWalk, SteeringTurnsTheWayTheTurningRateSays) {
+  const auto params = felis::locomotion::load_locomotion_params(FELIS_STEERING);
+  for (const double rate : {0.1, -0.1}) {
+    felis::sim::Scenario s = scenario("flat_walk.yaml", 20.0);
+    s.seed = 2;
+    felis::sim::RunnerParams rp;
+    rp.tof_rate = 0;
+    rp.lrf = false;
+    felis::sim::Runner run(robot(), s, rp);
+    felis::tools::ScenarioDriver driver(robot(), params);
+    auto commands = run.commands();
+    while (!run.finished() && !run.fallen()) {
+      driver.command(run.measurements(), 1.0, rate / 0.5, commands, rate);
+      run.set_commands(commands);
+      run.step();
+    }
+    EXPECT_FALSE(run.fallen()) << rate;
+    const double turned = run.outcome().heading_change * 180.0 / std::numbers::pi;
+    EXPECT_GT(rate > 0 ? turned : -turned, 15.0) << "turning rate " << rate << ": turned " << turned << " deg";
+  }
 }

@@ -22,11 +22,16 @@ void ScenarioDriver::injure(const std::string& leg) {
     if (leg == loco::kLegNames[i]) in_.nociceptor[i] = 1.0;
 }
 
+void ScenarioDriver::reset(const sim::PeriodMeasurements& m) {
+  for (std::size_t j = 0; j < model_.joint_count; ++j) in_.joint_position[j] = m.joints[j].position;
+  loco::reset_locomotion(model_, state_, in_.joint_position);
+}
+
 void ScenarioDriver::command(const sim::PeriodMeasurements& m, double speed_stimulus, double direction,
-                             std::vector<sim::JointCommand>& commands) {
+                             std::vector<sim::JointCommand>& commands, double turning_rate) {
   in_.speed_stimulus = speed_stimulus;
   in_.direction = direction;
-  in_.turning_rate = 0;  // heading held; `direction` steers open-loop
+  in_.turning_rate = turning_rate;
   for (std::size_t j = 0; j < model_.joint_count; ++j) {
     in_.joint_position[j] = m.joints[j].position;
     in_.joint_velocity[j] = m.joints[j].velocity;

@@ -166,6 +166,7 @@ struct WalkingProvision {
   double ramp = 0;              // 1/s
   double max = 10;              // upper bound of the ramp
   double direction = 0;         // turning command in [-1, 1]
+  double turning_rate = 0;      // rad/s (+: left), tracked with the IMU's yaw rate; 0 holds the heading
   double speed_stimulus_at(double t) const;
 };
 
@@ -215,6 +216,7 @@ struct ScenarioOutcome {
   double distance = 0;                  // m, net horizontal displacement at the end
   double path_length = 0;               // m, horizontal length of the trajectory
   double max_heading_drift = 0;         // rad
+  double heading_change = 0;     // rad, net heading change over the run, unwrapped (+: left)
   double min_base_height = 0;           // m above the support, over the run
   double max_tilt = 0;                  // rad
   std::vector<std::string> failures;    // one line per unmet criterion, e.g. "min_distance: 1.2 m < 3 m"

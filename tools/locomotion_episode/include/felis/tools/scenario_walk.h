@@ -24,9 +24,13 @@ class ScenarioDriver {
   ScenarioDriver(const robot::RobotDescription& robot, const locomotion::LocomotionParams& params);
   // The nociceptor of a leg (lf, rf, lh, rh) goes to 1, from its injury event on.
   void injure(const std::string& leg);
-  // One control period: readings in, position goals of every joint out.
+  // One control period: readings in, position goals of every joint out. `turning_rate` (rad/s,
+  // +: left) is tracked with the IMU's yaw rate, as the locomotion service tracks a walking
+  // provision's; 0 holds the heading.
   void command(const sim::PeriodMeasurements& m, double speed_stimulus, double direction,
-               std::vector<sim::JointCommand>& commands);
+               std::vector<sim::JointCommand>& commands, double turning_rate = 0);
+  // Back to the initial state in the measured posture (a walk that resumes after standing).
+  void reset(const sim::PeriodMeasurements& m);
   const locomotion::LocomotionState& state() const { return state_; }
   const locomotion::LocomotionInputs& inputs() const { return in_; }  // those of the last period
 

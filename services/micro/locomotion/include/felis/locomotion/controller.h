@@ -92,6 +92,10 @@ struct LocomotionParams {
   double swing_release = 0.5;
   double max_swing_time = 0.26545;  // s: swing ends without contact after this
   double turn_gain = 0.2;          // rad of hip_z per unit of `direction` (fore +, hind -)
+  // Differential stride (README, "Turning"): the hip_y muscle torque of the left legs is scaled
+  // by 1 - stride_turn_gain x direction, that of the right legs by 1 + stride_turn_gain x direction
+  // (at least 0), so the inner side of a turn steps shorter. 0: off.
+  double stride_turn_gain = 0;
   double body_weight = 0;          // N; 0: total mass of the description times 9.81
   // F_j = foot force / (load_share x body weight): 1/4 would make F_j ~ 1 for a leg carrying its
   // static share, the scale on which App. B's products F^A F^B switch the stance muscles.

@@ -1,0 +1,93 @@
+// Path following (Th. 4.2.5: motion planning -> locomotion generator): the pose estimate and the
+// planner's path in, a walking provision (Th. 5.2) out. Pure pursuit on the path's polyline: the
+// robot steers towards the point `lookahead` ahead along the path, slows down while its heading
+// is far off, stands when it arrives, when the path is lost (planner without a solution, the
+// robot too far off the path) or when the pose is stale.
+//
+//   const PathFollowerParams params;            // validate(params) at the boundary
+//   PathFollowerState state;
+//   set_path(state, waypoints, goal_tolerance);  // on every (re)plan
+//   PathFollowerInputs in{.time = t, .pose = {x, y, yaw}, .pose_time = t_pose};
+//   const PathFollowerOutputs out = step_path_follower(params, state, in);
+//   // out.provision.sagittal_speed, .turning_rate, .speed_stimulus; out.status
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "felis/behavior/walking_reference.h"
+
+namespace felis::behavior {
+
+struct PathFollowerParams {
+  double cruise_speed = 0.095;   // m/s, sagittal speed on a straight path (S_STIM 1 by the references)
+  double min_speed = 0.045;      // m/s, the slowest walk commanded while steering
+  double lookahead = 0.6;        // m along the path ahead of the robot's projection
+  double heading_gain = 0.5;     // rad/s per rad of heading error to the lookahead point
+  double max_turning_rate = 0.3; // rad/s
+  // Above this heading error the speed falls linearly to min_speed at 2 x slow_down_angle.
+  double slow_down_angle = 0.35; // rad
+  double max_cross_track = 1.0;  // m off the path: the path is lost, stand
+  double pose_timeout = 0.5;     // s: no pose for longer, stand
+  double arrival_tolerance = 0.25;  // m to the last waypoint (the goal's tolerance when smaller)
+  WalkingReferences references = default_walking_references();
+};
+
+// Throws std::invalid_argument naming the offending field.
+void validate(const PathFollowerParams& params);
+
+enum class FollowStatus : std::uint8_t {
+  kNoPath,     // nothing to follow (no path yet, or the planner found none): stand
+  kFollowing,
+  kArrived,    // within arrival tolerance of the path's end: stand
+  kOffPath,    // farther than max_cross_track from the path: stand until a new path
+  kPoseStale,  // no pose within pose_timeout: stand
+};
+std::string_view to_string(FollowStatus status);
+
+struct Provision {
+  double sagittal_speed = 0;  // m/s, base_link +x
+  double coronal_speed = 0;   // m/s, base_link +y (this follower does not step sideways)
+  double turning_rate = 0;    // rad/s, +z
+  double speed_stimulus = 0;  // S_STIM of the sagittal speed (references); 0: stand
+  bool stand = true;
+};
+
+struct Pose2 {
+  double x = 0, y = 0, yaw = 0;  // m, m, rad in the map frame
+};
+
+struct PathFollowerInputs {
+  double time = 0;       // s
+  Pose2 pose;
+  double pose_time = -1; // s, stamp of `pose`; < 0: no pose yet
+};
+
+struct PathFollowerOutputs {
+  Provision provision;
+  FollowStatus status = FollowStatus::kNoPath;
+  double cross_track = 0;     // m, distance from the path
+  double heading_error = 0;   // rad, to the lookahead point (+: it lies to the left)
+  double distance_to_go = 0;  // m along the path from the robot's projection to its end
+};
+
+struct PathFollowerState {
+  std::vector<Eigen::Vector2d> path;  // waypoints, map frame
+  std::vector<double> arc;            // arc length at each waypoint
+  double goal_tolerance = 0;          // m; 0: arrival_tolerance alone
+  std::size_t segment = 0;            // progress: the robot's projection lies on this segment or later
+  bool arrived = false;
+  std::uint64_t paths = 0;            // set_path calls
+};
+
+// A new path (start first); an empty one (no solution) stands the robot. Progress restarts.
+void set_path(PathFollowerState& state, const std::vector<Eigen::Vector2d>& waypoints, double goal_tolerance = 0);
+void clear_path(PathFollowerState& state);
+
+PathFollowerOutputs step_path_follower(const PathFollowerParams& params, PathFollowerState& state,
+                                       const PathFollowerInputs& inputs);
+
+}  // namespace felis::behavior

@@ -1,0 +1,195 @@
+// felis_behavior: path following as a walking provision (Th. 4.2.5, 5.2), a thin shell over
+// step_path_follower. The pose estimate (/meso/localization/pose) and the planner's path
+// (/macro/planner/path) in; /meso/behavior/walking_provision out at `rate`. Without a path, on
+// arrival, off the path or with a stale pose the provision says STAND (S_STIM 0), which the
+// locomotion service turns into the stand posture; when this node stops publishing, the provision
+// expires after the topic's deadline (250 ms) and locomotion stands as well.
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "felis/behavior/config.h"
+#include "felis/behavior/path_follower.h"
+#include "felis/node/node.h"
+#include "felis/v1/locomotion.pb.h"
+#include "felis/v1/navigation.pb.h"
+
+namespace felis::behavior {
+namespace {
+
+namespace topic = registry::topic;
+
+double seconds_of(node::Time t) { return std::chrono::duration<double>(t).count(); }
+
+double yaw_of(const v1::Quaternion& q) {
+  const Eigen::Quaterniond r(q.w(), q.x(), q.y(), q.z());
+  const Eigen::Matrix3d m = r.normalized().toRotationMatrix();
+  return std::atan2(m(1, 0), m(0, 0));
+}
+
+std::string file_of(const node::Params& p) {
+  const std::string& src = p.source("cruise_speed");
+  const auto colon = src.rfind(':');
+  return colon == std::string::npos ? src : src.substr(0, colon);
+}
+
+}  // namespace
+
+class BehaviorService : public node::Node {
+ public:
+  static node::ParamSchema parameters(std::string name) {
+    using node::Range;
+    node::ParamSchema s(std::move(name));
+    declare_path_follower_params(s);
+    s.add_double("rate", 20.0, Range::closed(1, 200), "Hz", "Walking provisions per second");
+    s.add_string("frame", "map", "Frame of the pose and the path (both must be in it)");
+    return s;
+  }
+
+  explicit BehaviorService(node::NodeOptions o) : Node(std::move(o), parameters(o.name)) {}
+
+ protected:
+  node::CallbackResult on_configure() override {
+    const auto& p = params();
+    try {
+      follower_params_ = path_follower_params_from(p, file_of(p));
+    } catch (const std::exception& e) {
+      log().error("configure: {}", e.what());
+      return node::CallbackResult::kFailure;
+    }
+    frame_ = p.get_string("frame");
+    provision_pub_ = create_publisher<v1::WalkingProvision>(topic::kWalkingProvision);
+    pose_sub_ = create_subscription<v1::PoseWithCovariance>(
+        topic::kPose, [this](const v1::PoseWithCovariance& m) { on_pose(m); });
+    path_sub_ = create_subscription<v1::Path>(topic::kPath, [this](const v1::Path& m) { on_path(m); });
+    goal_sub_ = create_subscription<v1::Goal>(topic::kGoal, [this](const v1::Goal& m) { on_goal(m); });
+    const auto period = std::chrono::duration<double>(1.0 / p.get_double("rate"));
+    timer_ = create_timer("provision", std::chrono::duration_cast<node::Duration>(period),
+                          [this](const node::TimerTick&) { tick(); });
+    health_timer_ = create_timer("health", std::chrono::seconds(1), [this](const node::TimerTick&) { update_health(); });
+    log().info("configured: cruise {:.3f} m/s (S_STIM {:.2f}), lookahead {:.2f} m, frame {}",
+               follower_params_.cruise_speed, stimulus_for_speed(follower_params_.references, follower_params_.cruise_speed),
+               follower_params_.lookahead, frame_);
+    return node::CallbackResult::kSuccess;
+  }
+
+  node::CallbackResult on_deactivate() override {
+    publish(Provision{});  // stand now rather than at the deadline
+    return node::CallbackResult::kSuccess;
+  }
+
+  node::CallbackResult on_cleanup() override {
+    cancel_timer(timer_);
+    cancel_timer(health_timer_);
+    provision_pub_.reset();
+    pose_sub_.reset();
+    path_sub_.reset();
+    goal_sub_.reset();
+    return node::CallbackResult::kSuccess;
+  }
+
+ private:
+  void on_pose(const v1::PoseWithCovariance& m) {
+    if (m.header().frame_id() != frame_) {
+      throw std::invalid_argument("pose in frame '" + m.header().frame_id() + "', expected '" + frame_ + "'");
+    }
+    const auto& q = m.pose().orientation();
+    const double x = m.pose().position().x(), y = m.pose().position().y(), yaw = yaw_of(q);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw)) throw std::invalid_argument("pose not finite");
+    inputs_.pose = {x, y, yaw};
+    inputs_.pose_time = static_cast<double>(m.header().stamp_ns()) * 1e-9;
+  }
+
+  void on_goal(const v1::Goal& m) {
+    if (!std::isfinite(m.position_tolerance()) || m.position_tolerance() < 0) {
+      throw std::invalid_argument("goal position_tolerance " + std::to_string(m.position_tolerance()));
+    }
+    goal_tolerance_ = m.position_tolerance();
+    goal_seq_ = m.header().seq();
+  }
+
+  void on_path(const v1::Path& m) {
+    if (m.status() != v1::PLANNER_STATUS_EXACT_SOLUTION || m.poses_size() == 0) {
+      clear_path(state_);
+      log().info("planner: {} (no path): standing", v1::PlannerStatus_Name(m.status()));
+      return;
+    }
+    if (m.header().frame_id() != frame_) {
+      throw std::invalid_argument("path in frame '" + m.header().frame_id() + "', expected '" + frame_ + "'");
+    }
+    std::vector<Eigen::Vector2d> waypoints;
+    waypoints.reserve(static_cast<std::size_t>(m.poses_size()));
+    for (const auto& pose : m.poses()) {
+      const Eigen::Vector2d w(pose.position().x(), pose.position().y());
+      if (!w.allFinite()) throw std::invalid_argument("path waypoint not finite");
+      waypoints.push_back(w);
+    }
+    const double tolerance = goal_seq_ && *goal_seq_ == m.goal_seq() ? goal_tolerance_ : 0.0;
+    set_path(state_, waypoints, tolerance);
+    log().info("path {} ({}): {} waypoints, cost {:.2f}", state_.paths, m.replanned() ? "replanned" : "new",
+               waypoints.size(), m.cost());
+  }
+
+  void tick() {
+    if (state() != node::State::kActive) return;
+    inputs_.time = seconds_of(now());
+    last_ = step_path_follower(follower_params_, state_, inputs_);
+    if (last_.status != last_status_) {
+      log().info("{} -> {} ({:.2f} m to go, {:.2f} m off the path)", to_string(last_status_), to_string(last_.status),
+                 last_.distance_to_go, last_.cross_track);
+      last_status_ = last_.status;
+    }
+    publish(last_.provision);
+  }
+
+  void publish(const Provision& p) {
+    if (!provision_pub_) return;
+    msg_.mutable_header()->set_frame_id("base_link");
+    msg_.set_sagittal_speed(p.stand ? 0.0 : p.sagittal_speed);
+    msg_.set_coronal_speed(p.stand ? 0.0 : p.coronal_speed);
+    msg_.set_turning_rate(p.stand ? 0.0 : p.turning_rate);
+    msg_.set_speed_stimulus(p.stand ? 0.0 : p.speed_stimulus);
+    msg_.set_gait_hint(p.stand ? v1::GAIT_HINT_STAND : v1::GAIT_HINT_UNSPECIFIED);
+    provision_pub_->publish(msg_);
+  }
+
+  void update_health() {
+    v1::HealthLevel level = v1::HEALTH_LEVEL_OK;
+    if (last_.status == FollowStatus::kPoseStale || last_.status == FollowStatus::kOffPath) level = v1::HEALTH_LEVEL_WARN;
+    set_health(level, fmt::format("{}: {:.2f} m to go, {:.2f} m off the path, heading error {:.1f} deg, "
+                                  "{:.3f} m/s, {:.3f} rad/s, S_STIM {:.2f}; {} paths",
+                                  to_string(last_.status), last_.distance_to_go, last_.cross_track,
+                                  last_.heading_error * 180.0 / std::numbers::pi, last_.provision.sagittal_speed,
+                                  last_.provision.turning_rate, last_.provision.speed_stimulus, state_.paths));
+  }
+
+  PathFollowerParams follower_params_;
+  PathFollowerState state_;
+  PathFollowerInputs inputs_;
+  PathFollowerOutputs last_;
+  FollowStatus last_status_ = FollowStatus::kNoPath;
+  std::string frame_ = "map";
+  double goal_tolerance_ = 0;
+  std::optional<std::uint64_t> goal_seq_;
+  v1::WalkingProvision msg_;
+  node::TimerId timer_{}, health_timer_{};
+  std::unique_ptr<Publisher<v1::WalkingProvision>> provision_pub_;
+  std::unique_ptr<ipc::Subscriber<v1::PoseWithCovariance>> pose_sub_;
+  std::unique_ptr<ipc::Subscriber<v1::Path>> path_sub_;
+  std::unique_ptr<ipc::Subscriber<v1::Goal>> goal_sub_;
+};
+
+}  // namespace felis::behavior
+
+int main(int argc, char** argv) {
+  return felis::node::run_node<felis::behavior::BehaviorService>(
+      argc, argv, "behavior",
+      "Path following (Th. 4.2.5, 5.2): /meso/localization/pose and /macro/planner/path in, "
+      "/meso/behavior/walking_provision out (STAND without a path, on arrival, off the path, with a stale pose)");
+}

@@ -1,0 +1,161 @@
+#include "felis/behavior/path_follower.h"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace felis::behavior;
+using V = Eigen::Vector2d;
+
+PathFollowerInputs at(double x, double y, double yaw, double t = 0) {
+  PathFollowerInputs in;
+  in.time = t;
+  in.pose = {x, y, yaw};
+  in.pose_time = t;
+  return in;
+}
+
+TEST(WalkingReferences, StimulusForSpeedInvertsSpeedAtStimulus) {
+  const auto refs = default_walking_references();
+  for (double s = refs.front().speed_stimulus; s <= refs.back().speed_stimulus; s += 0.1) {
+    EXPECT_NEAR(stimulus_for_speed(refs, speed_at_stimulus(refs, s)), s, 1e-9) << s;
+  }
+  EXPECT_EQ(stimulus_for_speed(refs, 0.0), 0.0);
+  EXPECT_EQ(stimulus_for_speed(refs, -1.0), 0.0);
+  EXPECT_EQ(stimulus_for_speed(refs, 10.0), refs.back().speed_stimulus);  // held at the fastest
+  EXPECT_NEAR(stimulus_for_speed(refs, refs.front().sagittal_speed / 2), refs.front().speed_stimulus / 2, 1e-12);
+}
+
+TEST(WalkingReferences, RejectsEmptyUnsortedAndNotIncreasing) {
+  EXPECT_THROW(validate(WalkingReferences{}), std::invalid_argument);
+  EXPECT_THROW(validate(WalkingReferences{{1.0, 0.1, 0.1}, {0.5, 0.2, 0.1}}), std::invalid_argument);
+  EXPECT_THROW(validate(WalkingReferences{{0.5, 0.2, 0.1}, {1.0, 0.1, 0.1}}), std::invalid_argument);
+  EXPECT_THROW(validate(WalkingReferences{{0.5, NAN, 0.1}}), std::invalid_argument);
+  EXPECT_NO_THROW(validate(default_walking_references()));
+}
+
+TEST(PathFollower, RejectsBadParamsByName) {
+  PathFollowerParams p;
+  p.lookahead = 0;
+  try {
+    validate(p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lookahead"), std::string::npos) << e.what();
+  }
+  p = {};
+  p.min_speed = 2 * p.cruise_speed;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+  EXPECT_NO_THROW(validate(PathFollowerParams{}));
+}
+
+TEST(PathFollower, StandsWithoutAPath) {
+  PathFollowerState s;
+  const auto out = step_path_follower({}, s, at(0, 0, 0));
+  EXPECT_EQ(out.status, FollowStatus::kNoPath);
+  EXPECT_TRUE(out.provision.stand);
+  EXPECT_EQ(out.provision.speed_stimulus, 0.0);
+}
+
+TEST(PathFollower, WalksStraightAtCruiseSpeedOnAStraightPath) {
+  const PathFollowerParams p;
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(5, 0)});
+  const auto out = step_path_follower(p, s, at(0.5, 0, 0));
+  EXPECT_EQ(out.status, FollowStatus::kFollowing);
+  EXPECT_FALSE(out.provision.stand);
+  EXPECT_DOUBLE_EQ(out.provision.sagittal_speed, p.cruise_speed);
+  EXPECT_NEAR(out.provision.turning_rate, 0, 1e-12);
+  EXPECT_NEAR(out.provision.speed_stimulus, stimulus_for_speed(p.references, p.cruise_speed), 1e-12);
+  EXPECT_NEAR(out.distance_to_go, 4.5, 1e-12);
+}
+
+TEST(PathFollower, TurnsTowardsThePathAndSlowsWhenHeadingIsFarOff) {
+  const PathFollowerParams p;
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(5, 0)});
+  // Facing +y, the path runs along +x: turn right (negative), at the turning limit, slowly.
+  const auto right = step_path_follower(p, s, at(0.5, 0.2, std::numbers::pi / 2));
+  EXPECT_EQ(right.status, FollowStatus::kFollowing);
+  EXPECT_LT(right.heading_error, -1.0);
+  EXPECT_DOUBLE_EQ(right.provision.turning_rate, -p.max_turning_rate);
+  EXPECT_DOUBLE_EQ(right.provision.sagittal_speed, p.min_speed);
+  EXPECT_NEAR(right.cross_track, 0.2, 1e-12);
+  // Slightly to the right of the path, facing along it: steer left, a little.
+  const auto left = step_path_follower(p, s, at(0.5, -0.1, 0));
+  EXPECT_GT(left.provision.turning_rate, 0);
+  EXPECT_LT(left.provision.turning_rate, p.max_turning_rate);
+  EXPECT_DOUBLE_EQ(left.provision.sagittal_speed, p.cruise_speed);
+}
+
+TEST(PathFollower, StandsOnArrivalAndStaysArrived) {
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(2, 0)}, 0.3);
+  EXPECT_EQ(step_path_follower({}, s, at(1.9, 0.05, 0)).status, FollowStatus::kArrived);
+  const auto later = step_path_follower({}, s, at(1.5, 0, 0, 1.0));  // pushed back: still arrived
+  EXPECT_EQ(later.status, FollowStatus::kArrived);
+  EXPECT_TRUE(later.provision.stand);
+  set_path(s, {V(1.5, 0), V(3, 0)});  // a new goal: follows again
+  EXPECT_EQ(step_path_follower({}, s, at(1.5, 0, 0, 1.0)).status, FollowStatus::kFollowing);
+}
+
+TEST(PathFollower, StandsWhenOffThePathOrThePoseIsStale) {
+  const PathFollowerParams p;
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(5, 0)});
+  const auto off = step_path_follower(p, s, at(2, p.max_cross_track + 0.1, 0));
+  EXPECT_EQ(off.status, FollowStatus::kOffPath);
+  EXPECT_TRUE(off.provision.stand);
+  PathFollowerInputs stale = at(1, 0, 0, 10.0);
+  stale.pose_time = 10.0 - p.pose_timeout - 0.01;
+  EXPECT_EQ(step_path_follower(p, s, stale).status, FollowStatus::kPoseStale);
+  PathFollowerInputs none = at(1, 0, 0, 10.0);
+  none.pose_time = -1;
+  EXPECT_EQ(step_path_follower(p, s, none).status, FollowStatus::kPoseStale);
+  clear_path(s);
+  EXPECT_EQ(step_path_follower(p, s, at(1, 0, 0)).status, FollowStatus::kNoPath);
+}
+
+TEST(PathFollower, ProgressNeverGoesBackOnAPathThatReturnsNearItself) {
+  // A hairpin: out along y = 0, back along y = 0.3. Near the outbound leg's start, but with
+  // progress on the return leg, the follower keeps following the return leg.
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(3, 0), V(3, 0.3), V(0, 0.3)});
+  step_path_follower({}, s, at(3, 0.25, std::numbers::pi));
+  EXPECT_GE(s.segment, 1u);
+  const auto out = step_path_follower({}, s, at(1.0, 0.2, std::numbers::pi));
+  EXPECT_EQ(out.status, FollowStatus::kFollowing);
+  EXPECT_NEAR(out.distance_to_go, 1.0, 1e-9);  // on the return leg, 1 m from its end
+  EXPECT_NEAR(out.heading_error, std::atan2(0.1, -0.6) - std::numbers::pi, 1e-9);
+}
+
+// A unicycle that turns at most as fast as the robot does at S_STIM 1 reaches the end of an
+// L-shaped path (the main job's detour has turns of about 60 deg).
+TEST(PathFollower, BringsASlowTurningUnicycleToTheEndOfAnLShapedPath) {
+  PathFollowerParams p;
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(3, 0), V(3, -2), V(6, -2)}, 0.3);
+  double x = 0, y = 0, yaw = 0, t = 0, worst_cross = 0;
+  const double dt = 0.05, turn_limit = 0.12;
+  FollowStatus status = FollowStatus::kNoPath;
+  while (t < 300) {
+    const auto out = step_path_follower(p, s, at(x, y, yaw, t));
+    status = out.status;
+    if (status != FollowStatus::kFollowing) break;
+    worst_cross = std::max(worst_cross, out.cross_track);
+    const double w = std::clamp(out.provision.turning_rate, -turn_limit, turn_limit);
+    x += out.provision.sagittal_speed * std::cos(yaw) * dt;
+    y += out.provision.sagittal_speed * std::sin(yaw) * dt;
+    yaw += w * dt;
+    t += dt;
+  }
+  EXPECT_EQ(status, FollowStatus::kArrived) << to_string(status) << " at t " << t;
+  EXPECT_LT(worst_cross, 0.5);
+  EXPECT_LT(t, 1.6 * 8.0 / p.cruise_speed);  // 8 m of path
+}
+
+}  // namespace

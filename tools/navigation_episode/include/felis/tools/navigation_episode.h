@@ -1,0 +1,66 @@
+// A scenario with a goal run in-process with the cores of the full stack that steer the robot: the
+// macro planner (cognitive map of the scenario's terrain at t = 0, the neural planner of Th. 4.2),
+// the meso path follower (services/meso/behavior) and the micro locomotion core, as `felis sim
+// run --motion navigate` runs it. The pose is the plant's ground truth (the localization service
+// stands between them in the stack). A sudden obstacle is reported to the planner
+// `obstacle_report_delay` after it appears, with its true footprint: the stand-in for the
+// attention service's report (2-7 frames at 15 Hz in the stack).
+//
+//   NavigationDriver nav(robot, scenario, locomotion_params, {});   // plans start -> goal
+//   while (!run.finished()) { nav.command(run, commands); run.set_commands(commands); run.step(); }
+//   nav.report()   // plans, planned length, follower status
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "felis/behavior/path_follower.h"
+#include "felis/locomotion/controller.h"
+#include "felis/sim/runner.h"
+#include "felis/tools/scenario_walk.h"
+#include "felis/tools/world_map.h"
+
+namespace felis::tools {
+
+struct NavigationParams {
+  behavior::PathFollowerParams follower;
+  double provision_period = 0.05;  // s, the walking provision's rate in the stack (20 Hz)
+  double max_turning_rate = 0.5;   // rad/s at locomotion direction 1 (the locomotion service's)
+  double map_margin = 3.0;         // m around start and goal sampled into the map
+  double map_spacing = 0.25;       // m
+  double replan_interval = 2.0;    // s, at most one replan (off the path) per interval
+  double obstacle_report_delay = 0.5;  // s after a sudden obstacle appears; < 0: never reported
+};
+
+struct NavigationReport {
+  int plans = 0;                        // solved requests, the first included
+  int failed_plans = 0;
+  int obstacle_reports = 0;
+  double planned_length = 0;            // m, the first plan's polyline
+  std::vector<Eigen::Vector2d> path;    // the last plan's waypoints
+  behavior::FollowStatus status = behavior::FollowStatus::kNoPath;
+  double arrived_at = -1;               // s, first arrival
+};
+
+class NavigationDriver {
+ public:
+  // Builds the map and plans; throws std::invalid_argument without a goal or with bad params.
+  NavigationDriver(const robot::RobotDescription& robot, const sim::Scenario& scenario,
+                   const locomotion::LocomotionParams& locomotion, const NavigationParams& params);
+  ~NavigationDriver();
+  NavigationDriver(NavigationDriver&&) noexcept;
+  NavigationDriver& operator=(NavigationDriver&&) noexcept;
+
+  // One control period: the provision (every provision_period) and the locomotion goals.
+  void command(const sim::Runner& run, std::vector<sim::JointCommand>& commands);
+  ScenarioDriver& locomotion();
+  const behavior::Provision& provision() const;
+  const NavigationReport& report() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace felis::tools

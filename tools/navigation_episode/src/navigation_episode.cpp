@@ -1,0 +1,154 @@
+#include "felis/tools/navigation_episode.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "felis/cognitive_map/cognitive_map.h"
+#include "felis/planner/neural_planner.h"
+#include "felis/planner/planning_graph.h"
+#include "felis/sim/scripted_motion.h"
+
+namespace felis::tools {
+
+namespace cm = felis::cognitive_map;
+
+struct NavigationDriver::Impl {
+  NavigationParams params;
+  ScenarioDriver locomotion;
+  std::vector<sim::JointCommand> stand;
+  cm::CognitiveMap map;
+  planner::PlanningGraph graph;
+  planner::NeuralPlanner planner;
+  Eigen::Vector2d goal;
+  double goal_tolerance = 0;
+  behavior::PathFollowerState follower;
+  behavior::PathFollowerOutputs last;
+  double next_provision = 0, last_replan = -1e9;
+  bool walking = false;
+  NavigationReport report;
+  std::vector<sim::Box> sudden;  // boxes that appear during the run, not yet reported
+
+  Impl(const robot::RobotDescription& robot, const sim::Scenario& scenario, const locomotion::LocomotionParams& lp,
+       const NavigationParams& p)
+      : params(p), locomotion(robot, lp), stand(sim::posture_commands(robot)) {
+    if (!scenario.goal) throw std::invalid_argument("navigation: scenario '" + scenario.name + "' has no goal");
+    behavior::validate(p.follower);
+    if (!(p.provision_period > 0) || !(p.max_turning_rate > 0) || !(p.map_spacing > 0) || !(p.map_margin >= 0)) {
+      throw std::invalid_argument("navigation: provision_period, max_turning_rate, map_spacing must be > 0");
+    }
+    goal = {scenario.goal->x, scenario.goal->y};
+    goal_tolerance = scenario.goal->tolerance;
+    const Eigen::Vector2d start(scenario.start.x, scenario.start.y);
+    WorldMapWindow window;
+    window.spacing = p.map_spacing;
+    window.x_min = std::min(start.x(), goal.x()) - p.map_margin;
+    window.x_max = std::max(start.x(), goal.x()) + p.map_margin;
+    window.y_min = std::min(start.y(), goal.y()) - p.map_margin;
+    window.y_max = std::max(start.y(), goal.y()) + p.map_margin;
+    const sim::World world = sim::build_world(scenario);
+    for (const auto& b : world.boxes)
+      if (b.appears_at && p.obstacle_report_delay >= 0) sudden.push_back(b);
+    for (const auto& n : sample_world_map(world, window)) {
+      cm::MapNode mn;
+      mn.id = n.id;
+      mn.position = n.position;
+      mn.label = n.wall ? cm::Label::kWall : cm::Label::kSafeGround;
+      map.upsert(mn);
+    }
+    graph = planner::build_planning_graph(map);
+    planner.setup({&map, &graph});
+    plan(start);
+    if (report.plans > 0) report.planned_length = follower.arc.empty() ? 0.0 : follower.arc.back();
+  }
+
+  void plan(const Eigen::Vector2d& from) {
+    planner::PlanRequest request;
+    request.start = from;
+    request.goal = goal;
+    const planner::PlanResult r = planner.solve(request);
+    if (!r.ok()) {
+      ++report.failed_plans;
+      behavior::clear_path(follower);
+      return;
+    }
+    ++report.plans;
+    std::vector<Eigen::Vector2d> path;
+    path.reserve(r.waypoints.size() + 2);
+    path.push_back(from);
+    for (const auto& w : r.waypoints) path.emplace_back(w.head<2>());
+    if ((path.back() - goal).norm() > 1e-6) path.push_back(goal);  // the path ends at the goal itself
+    report.path = path;
+    behavior::set_path(follower, path, goal_tolerance);
+  }
+
+  // The obstacle's axis-aligned footprint into the map, the costs around it, a new plan.
+  bool report_obstacles(double t, const Eigen::Vector2d& robot) {
+    bool reported = false;
+    for (auto it = sudden.begin(); it != sudden.end();) {
+      if (t < *it->appears_at + params.obstacle_report_delay) {
+        ++it;
+        continue;
+      }
+      cm::ObstacleReport o;
+      o.id = static_cast<std::uint32_t>(report.obstacle_reports + 1);
+      o.center = it->pose.translation().head<2>();
+      o.half_size = (it->pose.linear().cwiseAbs() * (it->size / 2)).head<2>();
+      map.report_obstacle(o);
+      planner::update_costs(graph, map, o.center, cm::obstacle_reach(map.embodiment(), o));
+      ++report.obstacle_reports;
+      reported = true;
+      it = sudden.erase(it);
+    }
+    if (reported) plan(robot);
+    return reported;
+  }
+
+  void command(const sim::Runner& run, std::vector<sim::JointCommand>& commands) {
+    const double t = run.time();
+    if (t + 1e-9 >= next_provision) {
+      next_provision = t + params.provision_period;
+      const sim::PlantState& truth = run.truth();
+      const Eigen::Matrix3d r = truth.base.orientation.toRotationMatrix();
+      behavior::PathFollowerInputs in;
+      in.time = t;
+      in.pose = {truth.base.position.x(), truth.base.position.y(), std::atan2(r(1, 0), r(0, 0))};
+      in.pose_time = t;
+      report_obstacles(t, {in.pose.x, in.pose.y});
+      last = behavior::step_path_follower(params.follower, follower, in);
+      if (last.status == behavior::FollowStatus::kOffPath && t - last_replan >= params.replan_interval) {
+        last_replan = t;
+        plan({in.pose.x, in.pose.y});
+        last = behavior::step_path_follower(params.follower, follower, in);
+      }
+      if (last.status == behavior::FollowStatus::kArrived && report.arrived_at < 0) report.arrived_at = t;
+      report.status = last.status;
+    }
+    const behavior::Provision& p = last.provision;
+    if (p.stand || p.speed_stimulus <= 0) {
+      walking = false;
+      commands = stand;
+      return;
+    }
+    if (!walking) locomotion.reset(run.measurements());
+    walking = true;
+    const double direction = std::clamp(p.turning_rate / params.max_turning_rate, -1.0, 1.0);
+    locomotion.command(run.measurements(), p.speed_stimulus, direction, commands, p.turning_rate);
+  }
+};
+
+NavigationDriver::NavigationDriver(const robot::RobotDescription& robot, const sim::Scenario& scenario,
+                                   const locomotion::LocomotionParams& locomotion, const NavigationParams& params)
+    : impl_(std::make_unique<Impl>(robot, scenario, locomotion, params)) {}
+NavigationDriver::~NavigationDriver() = default;
+NavigationDriver::NavigationDriver(NavigationDriver&&) noexcept = default;
+NavigationDriver& NavigationDriver::operator=(NavigationDriver&&) noexcept = default;
+
+void NavigationDriver::command(const sim::Runner& run, std::vector<sim::JointCommand>& commands) {
+  impl_->command(run, commands);
+}
+ScenarioDriver& NavigationDriver::locomotion() { return impl_->locomotion; }
+const behavior::Provision& NavigationDriver::provision() const { return impl_->last.provision; }
+const NavigationReport& NavigationDriver::report() const { return impl_->report; }
+
+}  // namespace felis::tools
