@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <memory>
@@ -346,36 +345,14 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
     pp.segmentation.viewpoint = pp.affordance.viewpoint = viewpoint.cast<float>();
     pp.validate();
     attention::PerceptionState ps(pp);
+    // The matcher as in orchestration/stacks/sim/localization.yaml: odometry of the order of the
+    // plant's leg odometry (about 1 %) is trusted over the GNG-lagged match frame by frame (the
+    // core's defaults trust the match more, for an odometry of unknown quality).
     localization::MatcherParams mp;
-    if (const char* tune = std::getenv("FELIS_MP")) {  // TEMP tuning
-      std::istringstream ts(tune);
-      std::string kv;
-      while (std::getline(ts, kv, ',')) {
-        const auto eq = kv.find('=');
-        const std::string k = kv.substr(0, eq);
-        const double v = std::stod(kv.substr(eq + 1));
-        if (k == "stable_frames") mp.stable_frames = static_cast<int>(v);
-        if (k == "gng_lag") mp.gng_lag = v;
-        if (k == "lag_compensation") mp.lag_compensation = v;
-        if (k == "lag_scale") mp.lag_scale = v;
-        if (k == "merge_weight_cap") mp.merge_weight_cap = v;
-        if (k == "prior_floor_tilt") mp.prior_floor_tilt = v;
-        if (k == "independent_matches") mp.independent_matches = v;
-        if (k == "stable_distance") mp.stable_distance = v;
-        if (k == "stable_fraction") mp.stable_fraction = v;
-        if (k == "stable_angle") mp.stable_angle = v;
-        if (k == "robust_scale") mp.robust_scale = v;
-        if (k == "gate_chi2") mp.gate_chi2 = v;
-        if (k == "prior_floor_translation") mp.prior_floor_translation = v;
-        if (k == "prior_floor_rotation") mp.prior_floor_rotation = v;
-        if (k == "residual_floor") mp.residual_floor = v;
-        if (k == "match_radius") mp.match_radius = v;
-        if (k == "merge_distance") mp.merge_distance = v;
-        if (k == "normal_angle") mp.normal_angle = v;
-        if (k == "max_range") mp.max_range = v;
-      }
-    }
-    // The matcher sees one frame per gng_substeps perception frames: its lag is in judged frames.
+    mp.independent_matches = 0.1;
+    mp.prior_floor_translation = 0.001;
+    mp.prior_floor_rotation = 0.001;
+    // The matcher sees one frame per gng_substeps perception frames: its lag is in its frames.
     mp.gng_lag /= o.gng_substeps;
     mp.validate();
 
@@ -468,7 +445,6 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
         // against gravity), not chained through its own estimate: a tilt error would turn the
         // forward motion into climbing.
         if (m.matcher && !first) prior.linear() = with_tilt_of(prior.linear(), odom.linear());
-        if (std::getenv("FELIS_DIAG") && m.matcher) prior = gt;  // TEMP
         double ms = 0;
         const double c0 = thread_cpu_ms();
         int points = 0;
@@ -499,13 +475,6 @@ int run_localization_bench(const LocalizationBenchOptions& o, std::ostream& out,
             m.gated += r.gated ? 1 : 0;
             m.confident += r.confident;
             m.iterations += r.iterations;
-          }
-          if (std::getenv("FELIS_TRACE")) {
-            const Eigen::Isometry3d e = gt.inverse() * r.pose, ep = gt.inverse() * prior;
-            err << "T " << f << " conf " << r.confident << " match " << r.matched << " it " << r.iterations << " chi2 " << r.chi2
-                << " g " << r.gated << " c " << r.corrected << " err " << e.translation().transpose() << " yaw " << yaw_of(e.linear()) / kDeg
-                << " prior_err " << ep.translation().transpose() << " cons " << r.constrained[0] << r.constrained[1] << r.constrained[5]
-                << " rms " << r.rms_residual << "\n";
           }
           points = static_cast<int>(frame_nodes.size());
           failed = !r.corrected;

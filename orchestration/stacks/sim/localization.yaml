@@ -18,8 +18,18 @@ use_joint_velocities: true
 matcher:
   stable_frames: 3
   stable_angle: 0.1745     # rad (10 deg)
-  stable_distance: 0.05    # m
-  match_radius: 0.25       # m
+  stable_distance: 0.01    # m along the node's normal over stable_frames (map frame)
+  stable_fraction: 0.2     # of the base's motion along that normal
+  gng_lag: 9.0             # frames (eta1 0.08, about one sample per node per frame)
+  lag_scale: 0.002         # m
+  robust_scale: 0.02       # m, Cauchy
+  independent_matches: 0.1
+  prior_floor_translation: 0.001  # m per frame
+  prior_floor_rotation: 0.001     # rad per frame (yaw)
+  prior_floor_tilt: 1.0e-4        # rad per frame (roll, pitch)
+  gate_chi2: 22.5
+  merge_weight_cap: 50.0
+  match_radius: 0.15       # m
   normal_angle: 0.349      # rad (20 deg)
   max_iterations: 20
   converged_translation: 1.0e-5  # m

@@ -1,11 +1,16 @@
 // Localization from the topology (Th. 5.1) on synthetic scenes: a known rigid motion of a
-// box-and-walls scene is recovered; a flat floor is reported degenerate in x, y and yaw.
+// box-and-walls scene is recovered; a flat floor is reported degenerate in x, y and yaw; nodes
+// that move with the robot along their normal (the DD-GNG lag) are not confident; the fusion
+// with the prior and its chi-square gate.
 #include "felis/localization/topology_matcher.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -105,8 +110,9 @@ TEST(TopologyMatcher, AFlatFloorIsDegenerateInXYAndYawAndKeepsThePriorThere) {
   EXPECT_NEAR(r.pose.translation().z(), 0.02, 0.002);
   EXPECT_NEAR(r.pose.translation().x(), 0.01, 1e-4);
   EXPECT_NEAR(r.pose.translation().y(), -0.02, 1e-4);
-  EXPECT_NEAR(r.covariance(0, 0), 0.04, 1e-9);
-  EXPECT_NEAR(r.covariance(5, 5), 0.04, 1e-9);
+  // The prior's variance plus the per-frame floor (the odometry is never trusted more than that).
+  EXPECT_NEAR(r.covariance(0, 0), 0.04 + std::pow(params.prior_floor_translation, 2), 1e-6);
+  EXPECT_NEAR(r.covariance(5, 5), 0.04 + std::pow(params.prior_floor_rotation, 2), 1e-6);
   EXPECT_LT(r.covariance(2, 2), 1e-3);
 }
 
@@ -131,6 +137,111 @@ TEST(TopologyMatcher, NodesBecomeConfidentOnlyAfterStableFrames) {
   EXPECT_TRUE(state.take_changes().empty());
 }
 
+TEST(TopologyMatcher, ANodeMovingWithTheRobotAlongItsNormalIsNotConfidentOneSlidingInItsPlaneIs) {
+  MatcherParams params;  // stable_frames 3, stable_distance 1 cm + 20 % of the base's motion
+  MatcherState state(params);
+  // The base drives 4 cm per frame along x. Node 1 sits on a wall ahead (normal -x) and keeps its
+  // distance in base_link: it lags, moving with the robot along its normal. Node 2 is on a side
+  // wall (normal -y) and keeps its base_link position too: it slides within its own plane. Node 3
+  // is fixed in the world on the wall ahead.
+  int confident_last = 0;
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    base.translation().x() = 0.04 * k;
+    const std::vector<FrameNode> frame = {
+        {1, {2.0, 0.0, 0.2}, -Eigen::Vector3d::UnitX(), 2},
+        {2, {0.5, 1.0, 0.2}, -Eigen::Vector3d::UnitY(), 2},
+        {3, {2.5 - 0.04 * k, 0.3, 0.2}, -Eigen::Vector3d::UnitX(), 2},
+    };
+    const MatchResult r = match_topology(params, state, frame, base, Covariance::Identity() * 1e-4);
+    confident_last = r.confident;
+  }
+  // Only the sliding node and the fixed node are confident.
+  EXPECT_EQ(confident_last, 2);
+  params.stable_fraction = 1.0;  // any motion up to the base's own is allowed: the lagging node passes
+  params.stable_distance = 0.05;
+  MatcherState lenient(params);
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    base.translation().x() = 0.04 * k;
+    const std::vector<FrameNode> frame = {{1, {2.0, 0.0, 0.2}, -Eigen::Vector3d::UnitX(), 2}};
+    confident_last = match_topology(params, lenient, frame, base, Covariance::Identity() * 1e-4).confident;
+  }
+  EXPECT_EQ(confident_last, 1);
+}
+
+TEST(TopologyMatcher, FusesWithThePriorAndGatesACorrectionThePriorRulesOut) {
+  const auto identity = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d truth = motion(0.03, -0.02, 0.0, 0, 0, 1.0);
+  const auto seed_and_match = [&](const MatcherParams& params, const Covariance& prior_cov, MatcherState& state) {
+    run(state, params, observe(scene(1, false), identity, 0), identity);
+    MatchResult r;
+    for (int i = 0; i < params.stable_frames; ++i)
+      r = match_topology(params, state, observe(scene(2, false), truth, 10000), identity, prior_cov);
+    return r;
+  };
+  // A loose prior: the match wins.
+  {
+    const MatcherParams params;
+    MatcherState state(params);
+    const auto r = seed_and_match(params, Covariance::Identity() * 0.01, state);
+    ASSERT_TRUE(r.corrected);
+    EXPECT_LT((truth.inverse() * r.pose).translation().norm(), 0.005);
+  }
+  // A match that counts as a tenth of a node against a 1 mm / 0.06 deg prior: the pose stays
+  // between, near the prior.
+  {
+    MatcherParams params;
+    params.independent_matches = 0.1;
+    params.prior_floor_translation = 1e-3;
+    params.prior_floor_rotation = 1e-3;
+    params.gate_chi2 = 1e12;
+    MatcherState state(params);
+    const auto r = seed_and_match(params, Covariance::Identity() * 1e-6, state);
+    ASSERT_TRUE(r.corrected);
+    EXPECT_LT(r.pose.translation().norm(), 0.5 * truth.translation().norm());
+    EXPECT_GT(r.pose.translation().norm(), 1e-6) << "the match still pulls";
+  }
+  // The same tight prior against a match trusted node by node: the gate refuses the 3.6 cm
+  // correction, keeps the prior and leaves the map alone.
+  {
+    MatcherParams params;
+    params.independent_matches = 1e6;
+    params.prior_floor_translation = 1e-3;
+    params.prior_floor_rotation = 1e-3;
+    MatcherState state(params);
+    run(state, params, observe(scene(1, false), identity, 0), identity);
+    const auto map_size = state.map.size();
+    MatchResult r;
+    for (int i = 0; i < params.stable_frames; ++i)
+      r = match_topology(params, state, observe(scene(2, false), truth, 10000), identity, Covariance::Identity() * 1e-6);
+    EXPECT_TRUE(r.gated);
+    EXPECT_FALSE(r.corrected);
+    EXPECT_GT(r.chi2, params.gate_chi2);
+    EXPECT_LT((r.pose.translation()).norm(), 1e-12);
+    EXPECT_EQ(state.map.size(), map_size);
+  }
+}
+
+TEST(TopologyMatcher, CauchyWeightsKeepOutliersFromDraggingThePose) {
+  const MatcherParams params;
+  MatcherState state(params);
+  const auto identity = Eigen::Isometry3d::Identity();
+  run(state, params, observe(scene(1, false), identity, 0), identity);
+  // One in ten of the nodes on the wall ahead sits 10 cm in front of it (a lagging patch).
+  auto world = scene(2, false);
+  int wall = 0, moved = 0;
+  for (auto& s : world)
+    if (s.n.x() < -0.9 && s.p.x() > 2.9 && wall++ % 10 == 0) {
+      s.p.x() -= 0.10;
+      ++moved;
+    }
+  ASSERT_GT(moved, 10);
+  const auto r = run(state, params, observe(world, identity, 10000), identity);
+  ASSERT_TRUE(r.corrected);
+  EXPECT_LT(std::abs(r.pose.translation().x()), 0.004) << "outliers pulled the pose";
+}
+
 TEST(TopologyMatcher, RefusesBadParametersByName) {
   MatcherParams p;
   p.merge_distance = 1.0;
@@ -139,6 +250,20 @@ TEST(TopologyMatcher, RefusesBadParametersByName) {
     FAIL() << "accepted merge_distance above match_radius";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("merge_distance"), std::string::npos) << e.what();
+  }
+  for (const auto& [field, set] : std::vector<std::pair<std::string, void (*)(MatcherParams&)>>{
+           {"stable_fraction", [](MatcherParams& m) { m.stable_fraction = 2; }},
+           {"gate_chi2", [](MatcherParams& m) { m.gate_chi2 = 0; }},
+           {"independent_matches", [](MatcherParams& m) { m.independent_matches = -1; }},
+           {"stable_frames", [](MatcherParams& m) { m.stable_frames = 17; }}}) {
+    MatcherParams bad;
+    set(bad);
+    try {
+      MatcherState s(bad);
+      FAIL() << "accepted a bad " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
   }
 }
 

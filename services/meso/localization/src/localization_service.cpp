@@ -153,12 +153,32 @@ class LocalizationService : public node::Node {
     s.add_bool("use_joint_velocities", true,
                "Twist from the joint velocities (leg Jacobian); false: from the step over dt");
 
-    s.add_int("matcher.stable_frames", m.stable_frames, Range::closed(1, 1000), "frames",
-              "Consecutive frames a node's normal and position must hold to be a confidence node");
+    s.add_int("matcher.stable_frames", m.stable_frames, Range::closed(1, MatcherState::kMaxStableFrames), "frames",
+              "Consecutive frames a node's normal and plane must hold to be a confidence node");
     s.add_double("matcher.stable_angle", m.stable_angle, {0, M_PI, true, true}, "rad",
                  "Normal change allowed between frames for a stable node");
     s.add_double("matcher.stable_distance", m.stable_distance, Range::positive(), "m",
-                 "Position change (odom) allowed between frames for a stable node");
+                 "Motion along its normal (map frame) allowed over stable_frames for a stable node");
+    s.add_double("matcher.stable_fraction", m.stable_fraction, Range::closed(0, 1), "",
+                 "Plus this fraction of the base's motion along the node's normal over stable_frames");
+    s.add_double("matcher.gng_lag", m.gng_lag, Range::closed(0, 1000), "frames",
+                 "DD-GNG tracking lag: a node trails a moving scene by this many frames");
+    s.add_double("matcher.lag_scale", m.lag_scale, Range::positive(), "m",
+                 "Cauchy scale of the lag along a node's normal, in its weight");
+    s.add_double("matcher.robust_scale", m.robust_scale, Range::positive(), "m",
+                 "Cauchy scale of the point-to-plane residuals");
+    s.add_double("matcher.independent_matches", m.independent_matches, Range::positive(), "nodes",
+                 "The match's information counts at most this many independent nodes");
+    s.add_double("matcher.prior_floor_translation", m.prior_floor_translation, Range::positive(), "m",
+                 "Added in quadrature to the prior's position sigma per frame");
+    s.add_double("matcher.prior_floor_rotation", m.prior_floor_rotation, Range::positive(), "rad",
+                 "Added in quadrature to the prior's yaw sigma per frame");
+    s.add_double("matcher.prior_floor_tilt", m.prior_floor_tilt, Range::positive(), "rad",
+                 "Added in quadrature to the prior's roll and pitch sigma per frame");
+    s.add_double("matcher.gate_chi2", m.gate_chi2, Range::positive(), "",
+                 "A correction farther than this Mahalanobis^2 from the prior is refused");
+    s.add_double("matcher.merge_weight_cap", m.merge_weight_cap, Range::at_least(1), "observations",
+                 "Observations a map node's mean weighs at most when merging");
     s.add_double("matcher.match_radius", m.match_radius, Range::closed(1e-3, 10), "m",
                  "Search radius for the nearest map node (Eq. 5.1)");
     s.add_double("matcher.normal_angle", m.normal_angle, {0, M_PI_2, true, true}, "rad",
@@ -223,6 +243,16 @@ class LocalizationService : public node::Node {
     m.stable_frames = static_cast<int>(p.get_int("matcher.stable_frames"));
     m.stable_angle = p.get_double("matcher.stable_angle");
     m.stable_distance = p.get_double("matcher.stable_distance");
+    m.stable_fraction = p.get_double("matcher.stable_fraction");
+    m.gng_lag = p.get_double("matcher.gng_lag");
+    m.lag_scale = p.get_double("matcher.lag_scale");
+    m.robust_scale = p.get_double("matcher.robust_scale");
+    m.independent_matches = p.get_double("matcher.independent_matches");
+    m.prior_floor_translation = p.get_double("matcher.prior_floor_translation");
+    m.prior_floor_rotation = p.get_double("matcher.prior_floor_rotation");
+    m.prior_floor_tilt = p.get_double("matcher.prior_floor_tilt");
+    m.gate_chi2 = p.get_double("matcher.gate_chi2");
+    m.merge_weight_cap = p.get_double("matcher.merge_weight_cap");
     m.match_radius = p.get_double("matcher.match_radius");
     m.normal_angle = p.get_double("matcher.normal_angle");
     m.max_iterations = static_cast<int>(p.get_int("matcher.max_iterations"));

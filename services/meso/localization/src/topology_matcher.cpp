@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +13,8 @@ namespace felis::localization {
 namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
+constexpr double kResearchTranslation = 0.01;  // m, a sixth of the map's node spacing
+constexpr double kResearchRotation = 0.003;    // rad
 
 void require(bool ok, const char* field, double value, const char* rule) {
   if (!ok)
@@ -35,17 +36,16 @@ void hash_erase(MatcherState& s, std::uint32_t id, const Eigen::Vector3d& old_po
 }
 
 // Nearest map node within `radius` whose normal is within acos(min_dot) of `normal`; -1 if none.
+// Only the cells the ball overlaps are visited.
 std::int64_t nearest_similar(const MatcherState& s, const Eigen::Vector3d& p, const Eigen::Vector3d& normal,
                              double radius, double min_dot) {
   std::int64_t best = -1;
   double best_d2 = radius * radius;
-  const int reach = static_cast<int>(std::ceil(radius / s.cell));
-  const Eigen::Vector3d base = (p / s.cell).array().floor();
-  for (int dx = -reach; dx <= reach; ++dx)
-    for (int dy = -reach; dy <= reach; ++dy)
-      for (int dz = -reach; dz <= reach; ++dz) {
-        const Eigen::Vector3d c = (base + Eigen::Vector3d(dx, dy, dz) + Eigen::Vector3d::Constant(0.5)) * s.cell;
-        const auto it = s.cells.find(cell_key(c, s.cell));
+  const Eigen::Vector3d lo = ((p.array() - radius) / s.cell).floor(), hi = ((p.array() + radius) / s.cell).floor();
+  for (double cx = lo.x(); cx <= hi.x(); ++cx)
+    for (double cy = lo.y(); cy <= hi.y(); ++cy)
+      for (double cz = lo.z(); cz <= hi.z(); ++cz) {
+        const auto it = s.cells.find(cell_key(Eigen::Vector3d(cx + 0.5, cy + 0.5, cz + 0.5) * s.cell, s.cell));
         if (it == s.cells.end()) continue;
         for (const auto id : it->second) {
           const MapNode& q = s.map[id];
@@ -96,10 +96,10 @@ Eigen::Isometry3d apply_about(const Vector6d& delta, const Eigen::Vector3d& c, c
 }  // namespace
 
 void MatcherParams::validate() const {
-  require(stable_frames >= 1, "stable_frames", stable_frames, "must be >= 1");
+  require(stable_frames >= 1 && stable_frames <= MatcherState::kMaxStableFrames, "stable_frames", stable_frames,
+          "must lie in [1, 16]");
   require(gng_lag >= 0 && gng_lag <= 1000, "gng_lag", gng_lag, "must lie in [0, 1000] frames");
   require(lag_scale > 0 && std::isfinite(lag_scale), "lag_scale", lag_scale, "must be > 0 m");
-  require(lag_compensation >= 0 && lag_compensation <= 1, "lag_compensation", lag_compensation, "must lie in [0, 1]");
   require(stable_angle > 0 && stable_angle < M_PI, "stable_angle", stable_angle, "must lie in (0, pi) rad");
   require(stable_distance > 0 && std::isfinite(stable_distance), "stable_distance", stable_distance, "must be > 0 m");
   require(stable_fraction >= 0 && stable_fraction <= 1, "stable_fraction", stable_fraction, "must lie in [0, 1]");
@@ -117,7 +117,7 @@ void MatcherParams::validate() const {
   require(residual_floor > 0, "residual_floor", residual_floor, "must be > 0 m");
   require(max_range > 0, "max_range", max_range, "must be > 0 m");
   require(robust_scale > 0 && std::isfinite(robust_scale), "robust_scale", robust_scale, "must be > 0 m");
-  require(independent_matches >= 1, "independent_matches", independent_matches, "must be >= 1");
+  require(independent_matches > 0 && std::isfinite(independent_matches), "independent_matches", independent_matches, "must be > 0");
   require(prior_floor_translation > 0 && std::isfinite(prior_floor_translation), "prior_floor_translation",
           prior_floor_translation, "must be > 0 m");
   require(prior_floor_rotation > 0 && std::isfinite(prior_floor_rotation), "prior_floor_rotation", prior_floor_rotation,
@@ -126,7 +126,7 @@ void MatcherParams::validate() const {
   require(gate_chi2 > 0, "gate_chi2", gate_chi2, "must be > 0 (infinity: no gate)");
 }
 
-MatcherState::MatcherState(const MatcherParams& params) : cell(params.match_radius) { params.validate(); }
+MatcherState::MatcherState(const MatcherParams& params) : cell(2 * params.match_radius) { params.validate(); }
 
 std::vector<std::uint32_t> MatcherState::take_changes() {
   std::sort(changed.begin(), changed.end());
@@ -155,44 +155,38 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
   const double stable_dot = std::cos(p.stable_angle);
   const auto window = static_cast<std::size_t>(p.stable_frames);
   const Eigen::Vector3d base = prior.translation();
-  // Lag compensation: a node trails the scene by gng_lag frames of the base's motion (first order:
-  // p_true = p - lag (t + w x p), (t, w) the base's motion in base_link since the last frame).
-  const Eigen::Isometry3d increment = s.frames > 1 ? Eigen::Isometry3d(s.last_prior.inverse() * prior) : Eigen::Isometry3d::Identity();
-  s.last_prior = prior;
+  // GNG lag: a node trails the scene by about gng_lag frames of the base's motion, i.e. by
+  // lag (t + w x p) ((t, w) the base's motion in base_link since the last frame); the part along
+  // its normal biases the match, so it lowers the node's weight. (Moving the nodes forward by it
+  // instead made the drift no better on the tuning runs: the lag is not a pure delay.)
+  const Eigen::Isometry3d increment = s.frames > 1 ? Eigen::Isometry3d(s.last_pose.inverse() * prior) : Eigen::Isometry3d::Identity();
   const Eigen::Vector3d lag_t = p.gng_lag * increment.translation();
   const Eigen::AngleAxisd lag_aa(increment.linear());
   const Eigen::Vector3d lag_w = p.gng_lag * lag_aa.angle() * lag_aa.axis();
-  s.compensated.resize(frame.size());
+  s.compensated.assign(frame.begin(), frame.end());
+  s.lags.assign(frame.size(), 0.0);
   std::vector<const FrameNode*> confident;
   for (std::size_t i = 0; i < frame.size(); ++i) {
-    FrameNode& n = s.compensated[i];
-    n = frame[i];
+    const FrameNode& n = s.compensated[i];
     if (!n.position.allFinite() || !n.normal.allFinite() || n.position.norm() > p.max_range) continue;
-    const Eigen::Vector3d shift = lag_t + lag_w.cross(n.position);
-    n.lag = std::abs(n.normal.dot(shift));
-    n.position -= p.lag_compensation * shift;
-    n.normal = (n.normal - p.lag_compensation * lag_w.cross(n.normal)).normalized();
+    s.lags[i] = std::abs(n.normal.dot(lag_t + lag_w.cross(n.position)));
     const Eigen::Vector3d pos = prior * n.position;
     const Eigen::Vector3d nor = (prior.linear() * n.normal).normalized();
     auto [it, fresh] = s.tracks.try_emplace(n.gng_id);
     auto& track = it->second;
     const bool continued = !fresh && track.frame + 1 == s.frames && track.normal.dot(nor) >= stable_dot;
-    if (!continued) {
-      track.positions.clear();
-      track.bases.clear();
-    }
     track.stable = continued ? track.stable + 1 : 1;
-    track.positions.push_back(pos);
-    track.bases.push_back(base);
-    if (track.positions.size() > window) {
-      track.positions.erase(track.positions.begin());
-      track.bases.erase(track.bases.begin());
-    }
+    // Ring of the last `window` frames; the slot written now held the oldest one.
+    const std::size_t slot = static_cast<std::size_t>(track.stable - 1) % window;
+    const std::size_t oldest = static_cast<std::size_t>(track.stable) % window;
+    track.positions[slot] = pos;
+    track.bases[slot] = base;
     track.normal = nor;
     track.frame = s.frames;
     if (track.stable < p.stable_frames) continue;
-    const double moved = std::abs(nor.dot(pos - track.positions.front()));
-    const double base_moved = std::abs(nor.dot(base - track.bases.front()));
+    const std::size_t first = window == 1 ? slot : oldest;
+    const double moved = std::abs(nor.dot(pos - track.positions[first]));
+    const double base_moved = std::abs(nor.dot(base - track.bases[first]));
     if (moved <= p.stable_distance + p.stable_fraction * base_moved) confident.push_back(&n);
   }
   if (s.frames % 64 == 0) std::erase_if(s.tracks, [&](const auto& kv) { return kv.second.frame + 1 < s.frames; });
@@ -218,15 +212,23 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
   double sigma2 = p.residual_floor * p.residual_floor;
   bool solved = false;
   if (!s.map.empty() && static_cast<int>(confident.size()) >= p.min_matches) {
+    // Correspondences are re-found while the pose still moves by more than a fraction of the
+    // node spacing since they were found (the searches are most of the time).
+    std::vector<std::int64_t> partner(confident.size(), -1);
+    Vector6d since_search = Vector6d::Constant(1e9);
     for (int iteration = 0; iteration < p.max_iterations; ++iteration) {
+      const bool search = since_search.head<3>().norm() > kResearchTranslation || since_search.tail<3>().norm() > kResearchRotation;
+      if (search) since_search.setZero();
       Covariance normal = Covariance::Zero();
       Vector6d gradient = Vector6d::Zero();
       double sum_sq = 0, sum_w = 0;
       int matched = 0;
-      for (const FrameNode* n : confident) {
+      for (std::size_t i = 0; i < confident.size(); ++i) {
+        const FrameNode* n = confident[i];
+        const double lag = s.lags[static_cast<std::size_t>(n - s.compensated.data())];
         const Eigen::Vector3d pm = pose * n->position;
-        const Eigen::Vector3d nm = pose.linear() * n->normal;
-        const std::int64_t q = nearest_similar(s, pm, nm, p.match_radius, min_dot);
+        if (search) partner[i] = nearest_similar(s, pm, pose.linear() * n->normal, p.match_radius, min_dot);
+        const std::int64_t q = partner[i];
         if (q < 0) continue;
         const MapNode& m = s.map[static_cast<std::size_t>(q)];
         // Eq. 5.3's residual (Q_n - A_n) . v, with the map node's normal as the plane.
@@ -235,7 +237,7 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
         j.head<3>() = m.normal;
         j.tail<3>() = (pm - base).cross(m.normal);
         // Cauchy on the residual and on the lag the node may still carry along its normal.
-        const double w = (0.5 + 0.5 * m.confidence) / ((1.0 + r * r / c2) * (1.0 + n->lag * n->lag / l2));
+        const double w = (0.5 + 0.5 * m.confidence) / ((1.0 + r * r / c2) * (1.0 + lag * lag / l2));
         normal += w * j * j.transpose();
         gradient += w * j * r;
         sum_sq += w * r * r;
@@ -267,6 +269,7 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
       const Vector6d g = constrained_projector * gradient / sigma2 + prior_information * e;
       const Vector6d delta = -fused.ldlt().solve(g);
       pose = apply_about(delta, base, pose);
+      since_search += delta.cwiseAbs();
       solved = true;
       if (delta.head<3>().norm() < p.converged_translation && delta.tail<3>().norm() < p.converged_rotation) break;
     }
@@ -286,13 +289,13 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
     }
   }
   // A gated frame disagrees with its prior: one of them is wrong, so the map is left alone.
+  s.last_pose = result.pose;
   if (result.gated) return result;
 
   // 6. Insertion and merging of the confident nodes at the corrected pose.
-  const Eigen::Isometry3d insert_pose = std::getenv("FELIS_DIAG2") ? prior : result.pose;  // TEMP
   for (const FrameNode* n : confident) {
-    const Eigen::Vector3d pm = insert_pose * n->position;
-    const Eigen::Vector3d nm = (insert_pose.linear() * n->normal).normalized();
+    const Eigen::Vector3d pm = result.pose * n->position;
+    const Eigen::Vector3d nm = (result.pose.linear() * n->normal).normalized();
     const std::int64_t q = nearest_similar(s, pm, nm, p.merge_distance, min_dot);
     if (q >= 0) {
       MapNode& m = s.map[static_cast<std::size_t>(q)];

@@ -51,15 +51,14 @@ using Label = std::uint8_t;
 
 struct MatcherParams {
   int stable_frames = 3;
-  // DD-GNG tracking lag, frames: a node trails a moving scene by about 1 / (learning rate per
-  // frame); the frame's nodes are moved forward by this many frames of the prior's motion.
+  // DD-GNG tracking lag, frames: a node trails a moving scene by about 1 / (its learning rate per
+  // frame), about 9 frames at eta1 0.08, eta2 0.008 and one sample per node per frame.
   double gng_lag = 9.0;
-  double lag_compensation = 1.0;      // fraction of that lag undone (0: none)
-  double lag_scale = 0.02;            // m, Cauchy scale of the lag along a node's normal (its weight)
+  double lag_scale = 0.002;           // m, Cauchy scale of the lag along a node's normal (its weight)
   double stable_angle = 0.1745;       // rad (10 deg)
   double stable_distance = 0.01;      // m, along the node's normal over stable_frames
   double stable_fraction = 0.2;       // of the base's motion along the normal over stable_frames
-  double match_radius = 0.25;         // m, the "defined range" of Th. 5.1.2.1
+  double match_radius = 0.15;         // m, the "defined range" of Th. 5.1.2.1
   double normal_angle = 0.349;        // rad (20 deg)
   int max_iterations = 20;
   double converged_translation = 1e-5;  // m
@@ -84,7 +83,6 @@ struct MatcherParams {
 
 struct FrameNode {
   std::uint32_t gng_id = 0;           // DD-GNG node slot, stable while the node lives
-  double lag = 0;                     // m, set by the matcher: the GNG lag along the normal
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, base_link
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   // unit, base_link
   Label label = 0;
@@ -120,21 +118,23 @@ struct MatchResult {
 };
 
 struct MatcherState {
+  static constexpr int kMaxStableFrames = 16;
   std::vector<MapNode> map;                           // index = id
   std::vector<std::uint32_t> changed;                 // ids inserted or merged since take_changes()
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;  // spatial hash of map ids
   double cell = 0.25;
   struct Track {
     // The node in the prior's frame (map) and the base's position, the last stable_frames frames.
-    std::vector<Eigen::Vector3d> positions, bases;
+    std::array<Eigen::Vector3d, kMaxStableFrames> positions, bases;
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
     int stable = 0;          // consecutive frames with a stable normal
     std::uint64_t frame = 0;
   };
   std::unordered_map<std::uint32_t, Track> tracks;    // by GNG id
   std::uint64_t frames = 0;
-  Eigen::Isometry3d last_prior = Eigen::Isometry3d::Identity();  // the previous frame's prior
-  std::vector<FrameNode> compensated;                 // this frame's nodes, lag-compensated
+  Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();  // the previous frame's result
+  std::vector<FrameNode> compensated;                 // this frame's nodes (copy; confident points here)
+  std::vector<double> lags;                           // m, their GNG lag along the normal
 
   explicit MatcherState(const MatcherParams& params);
   // Map ids changed since the last call (for incremental map publication).
