@@ -3,7 +3,9 @@
 # felis_attention (15 Hz). The attention's region of interest (sim/attention.yaml) keeps its nodes on
 # the ground ahead of the legs: on open ground the match constrains z, roll and pitch only, and x, y
 # and yaw follow the odometry (health: "constrained [z roll pitch]"); walls and obstacles in view
-# constrain the rest. The values are the defaults (services/meso/SERVICE.md lists every key).
+# constrain the rest. The values are the defaults (services/meso/README.md lists every key) but for
+# the matcher's independent_matches and prior_floor_*: the ~1 % leg odometry is trusted over the
+# GNG-lagged match frame by frame (bench/localization uses the same values).
 robot_description: ""     # the default felis_cat.yaml
 odometry_rate: 50.0        # Hz, /meso/localization/odometry (the registry's rate)
 pose_rate: 10.0            # Hz, poses between topology frames
