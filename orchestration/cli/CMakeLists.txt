@@ -9,7 +9,7 @@ target_link_libraries(felis PRIVATE felis_optimize felis_bench_locomotion_core f
 # felis bench attention (bench/attention).
 target_sources(felis PRIVATE src/bench_attention_command.cpp)
 target_link_libraries(felis PRIVATE felis_bench_attention_core)
-# felis bench planner, felis bench localization (bench/planner, bench/localization): exec their
+# felis bench planner, localization, behaviour (bench/planner, bench/localization, bench/behaviour): exec their
 # binaries, found next to felis or in this build tree.
 target_sources(felis PRIVATE src/bench_exec_commands.cpp)
 if(TARGET felis_bench_planner)
@@ -17,6 +17,9 @@ if(TARGET felis_bench_planner)
 endif()
 if(TARGET felis_bench_localization)
   target_compile_definitions(felis PRIVATE FELIS_BENCH_LOCALIZATION_EXE="$<TARGET_FILE:felis_bench_localization>")
+endif()
+if(TARGET felis_bench_behaviour)
+  target_compile_definitions(felis PRIVATE FELIS_BENCH_BEHAVIOUR_EXE="$<TARGET_FILE:felis_bench_behaviour>")
 endif()
 # felis dashboard: the site built from web_dashboard (target felis_dashboard_site) and its server.
 find_program(FELIS_NODE node)

@@ -13,6 +13,7 @@ search_paths:
   - ${build_dir}/hal/lrf
   - ${build_dir}/services/micro/locomotion
   - ${build_dir}/services/meso/localization
+  - ${build_dir}/services/meso/behavior
 services:
   - name: recorder
     executable: felis
@@ -50,4 +51,10 @@ services:
   - name: localization
     executable: felis_localization
     depends_on: [hal_dynamixel, hal_imu, hal_foot]
+    restart: {policy: always, max_restarts: 10, backoff_initial_s: 0.05}
+  # Meso behaviour: follows the planning server's path on the pose, STAND without one.
+  - name: behavior
+    executable: felis_behavior
+    config: robot/behavior.yaml
+    depends_on: [localization]
     restart: {policy: always, max_restarts: 10, backoff_initial_s: 0.05}

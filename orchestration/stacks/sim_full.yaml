@@ -1,6 +1,7 @@
 # The full felis stack against the Simbody plant (the main job, SPEC §10): the simulation stands in
 # for the robot's devices on /sim/hw/*, the HAL services run their sim backends, the micro-scope
-# services close the loop, the macro planner holds the cognitive map, the recorder writes
+# services close the loop, meso localization and behaviour place the robot and steer it along the
+# macro planner's path, the planner holds the cognitive map, the recorder writes
 # everything to ${run_dir}/run.mcap. The simulation runs in lock-step with locomotion and ends the
 # stack when its scenario is over.
 name: sim_full
@@ -15,6 +16,7 @@ search_paths:
   - ${build_dir}/services/micro/locomotion
   - ${build_dir}/services/micro/attention
   - ${build_dir}/services/meso/localization
+  - ${build_dir}/services/meso/behavior
   - ${build_dir}/services/macro/planner
 services:
   - name: recorder
@@ -68,19 +70,24 @@ services:
     args: [--use-sim-time]
     depends_on: [hal_dynamixel, hal_imu, hal_foot, attention]
   # The macro planner on the default scenario's terrain (sim/planner.yaml, sim/default_map.txt),
-  # placed by /meso/localization/pose. Nothing publishes /macro/planner/goal in this stack yet, so
-  # it publishes the cognitive map and waits for a goal.
+  # placed by /meso/localization/pose; the goal comes from the simulation (the scenario's).
   - name: planner
     executable: felis_planner
     config: sim/planner.yaml
     args: [--use-sim-time]
     depends_on: [recorder]
+  # Meso behaviour: the planner's path on the localization's pose -> the walking provision.
+  - name: behavior
+    executable: felis_behavior
+    config: sim/behavior.yaml
+    args: [--use-sim-time]
+    depends_on: [localization, planner]
   - name: sim
     executable: felis_sim
     config: sim/sim.yaml
     args: [--param, "scenario=${stack_dir}/../../simulation/scenarios/default.yaml",
            --param, "result_file=${run_dir}/result.json", --param, "start_delay=1.0"]
-    depends_on: [locomotion, hal_lrf, attention, localization]
+    depends_on: [locomotion, hal_lrf, attention, localization, behavior]
     ends_stack: true
     restart: {policy: never}
     heartbeat_timeout_s: 10

@@ -1,4 +1,4 @@
-// `felis bench planner` and `felis bench localization`: benchmarks that run as binaries of their
+// `felis bench planner`, `localization` and `behaviour`: benchmarks that run as binaries of their
 // own (exec'd with the remaining arguments, git-style), so that OMPL, PCL and the cores they
 // measure stay out of the felis binary.
 #include <unistd.h>
@@ -19,6 +19,9 @@
 #endif
 #ifndef FELIS_BENCH_LOCALIZATION_EXE
 #define FELIS_BENCH_LOCALIZATION_EXE ""
+#endif
+#ifndef FELIS_BENCH_BEHAVIOUR_EXE
+#define FELIS_BENCH_BEHAVIOUR_EXE ""
 #endif
 
 namespace felis::cli {
@@ -75,6 +78,9 @@ void add_exec_bench_commands(CLI::App& bench, int& rc) {
   add_exec_bench_command(bench, rc, "localization", "felis_bench_localization", FELIS_BENCH_LOCALIZATION_EXE,
                          "The topology matcher, odometry alone and PCL ICP, GICP, NDT on the same simulated ToF frames "
                          "of a closed loop: drift per metre, final error, time per frame");
+  add_exec_bench_command(bench, rc, "behaviour", "felis_bench_behaviour", FELIS_BENCH_BEHAVIOUR_EXE,
+                         "Commanded vs achieved sagittal speed and turning rate of the locomotion core on the plant over a "
+                         "grid of provisions, and the reference-table interpolation peer");
 }
 
 }  // namespace felis::cli

@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
                       "Constant S_STIM of --motion locomotion (default: the scenario's walking_provision, else 2)")
       ->check(CLI::Range(0.0, 10.0));
   sim_run->add_option("--params", sim_o.locomotion_params,
-                      "Locomotion parameter file (services/micro/locomotion/config/*.yaml) for --motion locomotion, navigate")
+                      "Locomotion parameter file (services/micro/locomotion/config/*.yaml) for --motion locomotion, navigate "
+                      "(default: the core's defaults; navigate: with the antisymmetric turn of config/steering.yaml)")
       ->check(CLI::ExistingFile);
   sim_run->add_option("--behavior-params", sim_o.behavior_params,
                       "Path follower parameter file (orchestration/stacks/sim/behavior.yaml) for --motion navigate")

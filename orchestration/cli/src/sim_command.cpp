@@ -80,8 +80,10 @@ int sim_run(const SimRunOptions& o) {
   std::optional<tools::NavigationDriver> navigation;
   tools::ScenarioDriver* controller = nullptr;  // the locomotion core, whoever drives it
   try {
-    const auto locomotion_params = o.locomotion_params.empty() ? locomotion::LocomotionParams{}
-                                                               : locomotion::load_locomotion_params(o.locomotion_params);
+    auto locomotion_params = o.locomotion_params.empty() ? locomotion::LocomotionParams{}
+                                                         : locomotion::load_locomotion_params(o.locomotion_params);
+    // A path needs a turn that turns: config/steering.yaml's, unless a parameter file says otherwise.
+    if (o.motion == "navigate" && o.locomotion_params.empty()) locomotion_params.turn_antisymmetric = true;
     if (o.motion == "locomotion") controller = &locomotion.emplace(robot, locomotion_params);
     if (o.motion == "navigate") {
       tools::NavigationParams nav;

@@ -221,3 +221,22 @@ TEST(FelisCli, SimRunOfTheGaitSweepScenarioLabelsSegmentsWithTheirSpeedStimulus)
   EXPECT_TRUE(std::is_sorted(from.begin(), from.end()));
   for (std::size_t i = 0; i < starts.size(); ++i) EXPECT_NEAR(from[i], starts[i] * 1e-9 / 6.0, 0.01) << i;
 }
+
+// In-process navigation (planner + path follower + locomotion): the barrier_detour scenario's goal
+// behind a wall is reached; a scenario without a goal is refused.
+TEST(FelisCli, SimRunNavigateReachesTheGoalBehindAWallAndRefusesAScenarioWithoutOne) {
+  const std::string scenario = std::string(FELIS_SCENARIOS) + "/barrier_detour.yaml";
+  const auto r = felis_cli({"sim", "run", scenario, "--json", "--motion", "navigate", "--no-tof", "--no-lrf",
+                            "--duration", "80"},
+                           240s);
+  const auto doc = lines(r.out);
+  ASSERT_EQ(doc.size(), 1u) << r.out;
+  EXPECT_EQ(r.status, 0) << doc[0];
+  EXPECT_NE(doc[0].find("\"success\":true"), std::string::npos) << doc[0];
+  EXPECT_NE(doc[0].find("{\"key\":\"follow_status\",\"value\":\"arrived\"}"), std::string::npos) << doc[0];
+  EXPECT_NE(doc[0].find("{\"key\":\"plans\",\"value\":\"1\"}"), std::string::npos) << doc[0];
+
+  const auto no_goal = felis_cli({"sim", "run", std::string(FELIS_SCENARIOS) + "/flat_walk.yaml", "--motion", "navigate"});
+  EXPECT_EQ(no_goal.status, 2);
+  EXPECT_NE(no_goal.out.find("has no goal"), std::string::npos) << no_goal.out;
+}

@@ -53,9 +53,10 @@ TEST(ScenarioWalk, InjuryEventSetsTheLegsNociceptor) {
   EXPECT_EQ(commands.size(), robot().joints().size());
 }
 
-// The steering of a path follower (config/steering.yaml: the differential stride, README
-// "Turning"): a commanded turning rate of +-0.1 rad/s at S_STIM 1 turns the robot the commanded
-// way. Measured on flat ground, seeds 1 and 2: 24-32 deg in 20 s, a quarter of the command.
+// The steering of a path follower (config/steering.yaml: the antisymmetric hip_z turn, README
+// "Turning"): a commanded turning rate of +-0.1 rad/s at S_STIM 1 is tracked. `felis bench
+// behaviour`, seed 201: 0.092-0.103 rad/s; here seed 2 over 20 s from the start, the first
+// strides included: 89.5 deg of the 114.6 commanded for +0.1.
 TEST(ScenarioWalk, SteeringTurnsTheWayTheTurningRateSays) {
   const auto params = felis::locomotion::load_locomotion_params(FELIS_STEERING);
   for (const double rate : {0.1, -0.1}) {
@@ -74,6 +75,7 @@ TEST(ScenarioWalk, SteeringTurnsTheWayTheTurningRateSays) {
     }
     EXPECT_FALSE(run.fallen()) << rate;
     const double turned = run.outcome().heading_change * 180.0 / std::numbers::pi;
-    EXPECT_GT(rate > 0 ? turned : -turned, 15.0) << "turning rate " << rate << ": turned " << turned << " deg";
+    const double commanded = rate * 20.0 * 180.0 / std::numbers::pi;
+    EXPECT_NEAR(turned, commanded, 0.3 * std::abs(commanded)) << "turning rate " << rate;
   }
 }

@@ -7,11 +7,13 @@
 namespace felis::behavior {
 
 WalkingReferences default_walking_references() {
+  // `felis bench behaviour` on flat ground with config/steering.yaml, grid seeds 201 and 202: the
+  // straight walk's speed, and the turning rate reached at a command of 0.3 rad/s where it was
+  // measured and turns the commanded way. Left out: S_STIM 0.5 and 0.7 (0.0575 and 0.044 m/s, the
+  // crawl blend is not monotone in S_STIM below 0.8).
   return {
-      {0.5, 0.045, 0.02},
-      {1.0, 0.095, 0.035},
-      {1.5, 0.15, 0.09},
-      {2.0, 0.26, 0.12},
+      {0.6, 0.062, 0.0},  {0.8, 0.067, 0.0},    {0.9, 0.092, 0.0},  {1.0, 0.115, 0.030},
+      {1.25, 0.129, 0.0}, {1.5, 0.2216, 0.0},  {1.75, 0.262, 0.0}, {2.0, 0.2903, 0.039},
   };
 }
 
@@ -46,7 +48,6 @@ double interpolate(const WalkingReferences& refs, double x, X get_x, Y get_y) {
 
 const auto kStim = [](const WalkingReference& r) { return r.speed_stimulus; };
 const auto kSpeed = [](const WalkingReference& r) { return r.sagittal_speed; };
-const auto kTurn = [](const WalkingReference& r) { return r.max_turning_rate; };
 
 }  // namespace
 
@@ -58,8 +59,5 @@ double speed_at_stimulus(const WalkingReferences& refs, double speed_stimulus) {
   return interpolate(refs, speed_stimulus, kStim, kSpeed);
 }
 
-double turning_limit_at_stimulus(const WalkingReferences& refs, double speed_stimulus) {
-  return interpolate(refs, speed_stimulus, kStim, kTurn);
-}
 
 }  // namespace felis::behavior

@@ -174,10 +174,6 @@ void validate(const LocomotionParams& p) {
       throw std::invalid_argument(std::string("locomotion: ") + name + ": " + std::to_string(v) + " (expected >= 0)");
     }
   }
-  if (!(p.stride_turn_gain >= 0 && p.stride_turn_gain <= 2)) {
-    throw std::invalid_argument("locomotion: stride_turn_gain: " + std::to_string(p.stride_turn_gain) +
-                                " (expected in [0, 2])");
-  }
   positive(p.load_share, "load_share");
   if (!std::isfinite(p.load_filter_time) || p.load_filter_time < 0) {
     throw std::invalid_argument("locomotion: load_filter_time: " +
@@ -455,10 +451,6 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
       tau_hip += spec.r_hip * leg.muscles[k].force;
       tau_knee += spec.r_knee * leg.muscles[k].force;
     }
-    // Differential stride (README, "Turning"): left legs' hip_y torque scaled by 1 - g d, right
-    // legs' by 1 + g d.
-    const bool left = i == 0 || i == 2;
-    tau_hip *= std::max(0.0, 1.0 + p.stride_turn_gain * s.direction * (left ? -1.0 : 1.0));
     leg.torque_hip = tau_hip;
     leg.torque_knee = tau_knee;
 
@@ -484,7 +476,9 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     hold(lj.hip_x, 0.0);
     // Turning (README): the hips turn one way in swing and back in stance, so the stance legs
     // rotate the body (fore and hind feet sit on opposite sides of their hip_z axes).
-    hold(lj.hip_z, -turn_gain * s.direction * (fore ? 1.0 : -1.0) * (leg.swing ? 1.0 : -1.0));
+    const bool right = i == 1 || i == 3;
+    const double side = p.turn_antisymmetric && right ? -1.0 : 1.0;
+    hold(lj.hip_z, -turn_gain * s.direction * (fore ? 1.0 : -1.0) * (leg.swing ? 1.0 : -1.0) * side);
   }
   return s.outputs;
 }

@@ -148,7 +148,7 @@ TEST(BehaviorService, FollowsThePathAndStandsWithoutOneOnArrivalAndWithAStalePos
   EXPECT_GT(rate, 10.0);
   EXPECT_LT(rate, 30.0);
 
-  // On the path's start, facing along it: walk at the cruise speed (the default 0.095 m/s, S_STIM 1).
+  // On the path's start, facing along it: walk at the cruise speed (the default 0.115 m/s, S_STIM 1).
   localization.set(0.0, 0.0, 0.0);
   localization.start();
   {
@@ -157,7 +157,7 @@ TEST(BehaviorService, FollowsThePathAndStandsWithoutOneOnArrivalAndWithAStalePos
   }
   ASSERT_TRUE(provisions.next([](const auto& p) { return !stands(p); })) << service.output();
   const v1::WalkingProvision walk = provisions.last();
-  EXPECT_NEAR(walk.sagittal_speed(), 0.095, 1e-9);
+  EXPECT_NEAR(walk.sagittal_speed(), 0.115, 1e-9);
   EXPECT_NEAR(walk.speed_stimulus(), 1.0, 1e-9);
   EXPECT_NEAR(walk.turning_rate(), 0.0, 1e-9);
 

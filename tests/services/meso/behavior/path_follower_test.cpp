@@ -75,7 +75,10 @@ TEST(PathFollower, WalksStraightAtCruiseSpeedOnAStraightPath) {
 }
 
 TEST(PathFollower, TurnsTowardsThePathAndSlowsWhenHeadingIsFarOff) {
-  const PathFollowerParams p;
+  PathFollowerParams p;
+  p.cruise_speed = 0.2;
+  p.min_speed = 0.1;
+  p.max_turning_rate = 0.3;
   PathFollowerState s;
   set_path(s, {V(0, 0), V(5, 0)});
   // Facing +y, the path runs along +x: turn right (negative), at the turning limit, slowly.
@@ -86,7 +89,7 @@ TEST(PathFollower, TurnsTowardsThePathAndSlowsWhenHeadingIsFarOff) {
   EXPECT_DOUBLE_EQ(right.provision.sagittal_speed, p.min_speed);
   EXPECT_NEAR(right.cross_track, 0.2, 1e-12);
   // Slightly to the right of the path, facing along it: steer left, a little.
-  const auto left = step_path_follower(p, s, at(0.5, -0.1, 0));
+  const auto left = step_path_follower(p, s, at(0.5, -0.05, 0));
   EXPECT_GT(left.provision.turning_rate, 0);
   EXPECT_LT(left.provision.turning_rate, p.max_turning_rate);
   EXPECT_DOUBLE_EQ(left.provision.sagittal_speed, p.cruise_speed);
@@ -123,20 +126,27 @@ TEST(PathFollower, StandsWhenOffThePathOrThePoseIsStale) {
 TEST(PathFollower, ProgressNeverGoesBackOnAPathThatReturnsNearItself) {
   // A hairpin: out along y = 0, back along y = 0.3. Near the outbound leg's start, but with
   // progress on the return leg, the follower keeps following the return leg.
+  PathFollowerParams p;
+  p.lookahead = 0.6;
   PathFollowerState s;
   set_path(s, {V(0, 0), V(3, 0), V(3, 0.3), V(0, 0.3)});
-  step_path_follower({}, s, at(3, 0.25, std::numbers::pi));
+  step_path_follower(p, s, at(3, 0.25, std::numbers::pi));
   EXPECT_GE(s.segment, 1u);
-  const auto out = step_path_follower({}, s, at(1.0, 0.2, std::numbers::pi));
+  const auto out = step_path_follower(p, s, at(1.0, 0.2, std::numbers::pi));
   EXPECT_EQ(out.status, FollowStatus::kFollowing);
   EXPECT_NEAR(out.distance_to_go, 1.0, 1e-9);  // on the return leg, 1 m from its end
   EXPECT_NEAR(out.heading_error, std::atan2(0.1, -0.6) - std::numbers::pi, 1e-9);
 }
 
-// A unicycle that turns at most as fast as the robot does at S_STIM 1 reaches the end of an
-// L-shaped path (the main job's detour has turns of about 60 deg).
+// A unicycle that turns at 0.12 rad/s at most reaches the end of a path with two 90 deg corners,
+// never more than 0.5 m off it.
 TEST(PathFollower, BringsASlowTurningUnicycleToTheEndOfAnLShapedPath) {
   PathFollowerParams p;
+  p.cruise_speed = 0.095;
+  p.min_speed = 0.045;  // slows down in the corners
+  p.lookahead = 0.6;
+  p.heading_gain = 0.5;
+  p.max_turning_rate = 0.3;
   PathFollowerState s;
   set_path(s, {V(0, 0), V(3, 0), V(3, -2), V(6, -2)}, 0.3);
   double x = 0, y = 0, yaw = 0, t = 0, worst_cross = 0;

@@ -23,11 +23,13 @@
 namespace felis::behavior {
 
 struct PathFollowerParams {
-  double cruise_speed = 0.095;   // m/s, sagittal speed on a straight path (S_STIM 1 by the references)
-  double min_speed = 0.045;      // m/s, the slowest walk commanded while steering
+  // m/s on a straight path: S_STIM 1 by the references, the speed schedule's slow knot that holds
+  // on rough ground; below S_STIM 0.8 the walk's speed is not monotone in S_STIM (references).
+  double cruise_speed = 0.115;
+  double min_speed = 0.115;      // m/s, the slowest walk while steering (default: no slow-down)
   double lookahead = 0.6;        // m along the path ahead of the robot's projection
   double heading_gain = 0.5;     // rad/s per rad of heading error to the lookahead point
-  double max_turning_rate = 0.3; // rad/s
+  double max_turning_rate = 0.2; // rad/s, tracked within 8 % at S_STIM 1 and 2 (README)
   // Above this heading error the speed falls linearly to min_speed at 2 x slow_down_angle.
   double slow_down_angle = 0.35; // rad
   double max_cross_track = 1.0;  // m off the path: the path is lost, stand

@@ -16,14 +16,14 @@ namespace felis::behavior {
 struct WalkingReference {
   double speed_stimulus = 0;  // S_STIM (Eq. 3.15-3.17)
   double sagittal_speed = 0;  // m/s, mean forward speed of the base
-  double max_turning_rate = 0;  // rad/s, the largest turning rate reached at this S_STIM
+  double max_turning_rate = 0;  // rad/s reached the commanded way; 0: not measured, or turns the other way
 };
 
 // Sorted by speed_stimulus, strictly increasing in both S_STIM and speed (validated).
 using WalkingReferences = std::vector<WalkingReference>;
 
-// The references of the default locomotion parameters with the stack's turning
-// (services/meso/behavior/README.md gives how they were measured: `felis bench behaviour`).
+// The references of the default locomotion parameters with the stack's steering
+// (services/micro/locomotion/config/steering.yaml), measured by `felis bench behaviour`.
 WalkingReferences default_walking_references();
 
 // Throws std::invalid_argument naming the offending row: empty, unsorted, not increasing, not finite.
@@ -32,8 +32,7 @@ void validate(const WalkingReferences& refs);
 // The S_STIM of a sagittal speed, linear between references; below the slowest reference it
 // scales S_STIM down in proportion, above the fastest it holds the fastest. speed <= 0: 0.
 double stimulus_for_speed(const WalkingReferences& refs, double sagittal_speed);
-// The sagittal speed and turning-rate limit at an S_STIM, linear between references.
+// The sagittal speed at an S_STIM, linear between references.
 double speed_at_stimulus(const WalkingReferences& refs, double speed_stimulus);
-double turning_limit_at_stimulus(const WalkingReferences& refs, double speed_stimulus);
 
 }  // namespace felis::behavior

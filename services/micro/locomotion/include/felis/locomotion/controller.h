@@ -92,10 +92,11 @@ struct LocomotionParams {
   double swing_release = 0.5;
   double max_swing_time = 0.26545;  // s: swing ends without contact after this
   double turn_gain = 0.2;          // rad of hip_z per unit of `direction` (fore +, hind -)
-  // Differential stride (README, "Turning"): the hip_y muscle torque of the left legs is scaled
-  // by 1 - stride_turn_gain x direction, that of the right legs by 1 + stride_turn_gain x direction
-  // (at least 0), so the inner side of a turn steps shorter. 0: off.
-  double stride_turn_gain = 0;
+  // The right legs' hip_z axes are the left legs' mirrored (robot description), so one hip_z
+  // angle on both sides is a mirror-symmetric posture, which cannot yaw the body: the turn of the
+  // tuned sets (false) only steers through asymmetric contacts. true: the right legs take the
+  // opposite angle, and the stance legs rotate the body about the vertical (README, "Turning").
+  bool turn_antisymmetric = false;
   double body_weight = 0;          // N; 0: total mass of the description times 9.81
   // F_j = foot force / (load_share x body weight): 1/4 would make F_j ~ 1 for a leg carrying its
   // static share, the scale on which App. B's products F^A F^B switch the stance muscles.

@@ -1,0 +1,139 @@
+// felis_bench_behaviour: commanded vs achieved walking on the plant (JSON lines, one per run and a
+// summary per S_STIM). Per S_STIM of the grid and commanded turning rate, the locomotion core
+// (the steering parameters, config/steering.yaml) walks flat ground for --seconds through the
+// sensor models, turning rate tracked as the locomotion service tracks a walking provision's;
+// achieved: the mean forward speed along the heading and the mean turning rate after --settle s.
+// Then the peer of the behaviour network, the interpolation of the reference table
+// (walking_reference.h): each commanded sagittal speed in --speeds through stimulus_for_speed,
+// walked straight, achieved vs commanded.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "felis/behavior/walking_reference.h"
+#include "felis/locomotion/config.h"
+#include "felis/sim/runner.h"
+#include "felis/sim/scenario.h"
+#include "felis/tools/scenario_walk.h"
+
+#ifndef FELIS_STEERING_PARAMS
+#define FELIS_STEERING_PARAMS ""
+#endif
+
+namespace {
+
+struct Walk {
+  double speed = 0, turning = 0;
+  bool fell = false;
+};
+
+double yaw_of(const felis::sim::PlantState& s) {
+  const Eigen::Matrix3d r = s.base.orientation.toRotationMatrix();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+Walk walk(const felis::robot::RobotDescription& robot, const felis::locomotion::LocomotionParams& params,
+          double s_stim, double turning_rate, std::uint64_t seed, double seconds, double settle) {
+  felis::sim::Scenario s = felis::sim::parse_scenario(
+      "name: behaviour_bench\nseed: 1\nduration: 1\nworld: {kind: flat}\nstart: {x: 0, y: 0, yaw_deg: 0}\n", "bench");
+  s.seed = seed;
+  s.duration = seconds;
+  felis::sim::RunnerParams rp;
+  rp.tof_rate = 0;
+  rp.lrf = false;
+  felis::sim::Runner run(robot, s, rp);
+  felis::tools::ScenarioDriver driver(robot, params);
+  auto commands = run.commands();
+  double yaw_prev = yaw_of(run.truth()), turned = 0, forward = 0, t_judged = 0;
+  Eigen::Vector2d prev = run.truth().base.position.head<2>();
+  while (!run.finished() && !run.fallen()) {
+    driver.command(run.measurements(), s_stim, std::clamp(turning_rate / 0.5, -1.0, 1.0), commands, turning_rate);
+    run.set_commands(commands);
+    run.step();
+    const double yaw = yaw_of(run.truth());
+    const Eigen::Vector2d p = run.truth().base.position.head<2>();
+    if (run.time() > settle) {
+      turned += std::remainder(yaw - yaw_prev, 2 * std::numbers::pi);
+      forward += (p - prev).dot(Eigen::Vector2d(std::cos(yaw), std::sin(yaw)));
+      t_judged += run.control_period();
+    }
+    yaw_prev = yaw;
+    prev = p;
+  }
+  Walk w;
+  w.fell = run.fallen();
+  if (t_judged > 0) {
+    w.speed = forward / t_judged;
+    w.turning = turned / t_judged;
+  }
+  return w;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<double> stimuli = {0.5, 1.0, 1.5, 2.0}, rates = {-0.3, -0.1, 0.0, 0.1, 0.3}, speeds = {0.06, 0.08, 0.12, 0.2};
+  std::vector<std::uint64_t> seeds = {201, 202}, peer_seeds = {301, 302};
+  double seconds = 20, settle = 5;
+  std::string params_file = FELIS_STEERING_PARAMS;
+  CLI::App app{"felis_bench_behaviour: commanded vs achieved sagittal speed and turning rate of the locomotion core "
+               "on the plant, over a grid of S_STIM and turning rates, and the reference-table interpolation peer "
+               "(JSON lines)"};
+  app.add_option("--stimuli", stimuli, "S_STIM of the grid")->delimiter(',')->capture_default_str();
+  app.add_option("--turning-rates", rates, "Commanded turning rates, rad/s")->delimiter(',')->capture_default_str();
+  app.add_option("--speeds", speeds, "Commanded sagittal speeds of the interpolation peer, m/s")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--seeds", seeds, "Sensor-noise seeds of the grid, one run each (the references are measured on them)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--peer-seeds", peer_seeds, "Seeds of the interpolation peer's runs (disjoint from --seeds)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--seconds", seconds, "Simulated seconds per run")->capture_default_str()->check(CLI::Range(2.0, 600.0));
+  app.add_option("--settle", settle, "Seconds before the judged part")->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  app.add_option("--params", params_file, "Locomotion parameter file")->capture_default_str()->check(CLI::ExistingFile);
+  CLI11_PARSE(app, argc, argv);
+  if (settle >= seconds) {
+    std::cerr << "felis_bench_behaviour: --settle " << settle << " must be below --seconds " << seconds << "\n";
+    return 2;
+  }
+  try {
+    const auto robot = felis::robot::load_default_robot_description();
+    const auto params = params_file.empty() ? felis::locomotion::LocomotionParams{}
+                                            : felis::locomotion::load_locomotion_params(params_file);
+    char line[512];
+    for (const double s : stimuli)
+      for (const double rate : rates)
+        for (const auto seed : seeds) {
+          const Walk w = walk(robot, params, s, rate, seed, seconds, settle);
+          std::snprintf(line, sizeof line,
+                        "{\"kind\":\"grid\",\"speed_stimulus\":%.3f,\"commanded_turning_rate\":%.4f,\"seed\":%llu,"
+                        "\"sagittal_speed\":%.4f,\"turning_rate\":%.4f,\"turning_ratio\":%.3f,\"fell\":%s}",
+                        s, rate, static_cast<unsigned long long>(seed), w.speed, w.turning,
+                        rate != 0 ? w.turning / rate : 0.0, w.fell ? "true" : "false");
+          std::cout << line << std::endl;
+        }
+    const auto refs = felis::behavior::default_walking_references();
+    for (const double v : speeds)
+      for (const auto seed : peer_seeds) {
+        const double s = felis::behavior::stimulus_for_speed(refs, v);
+        const Walk w = walk(robot, params, s, 0.0, seed, seconds, settle);
+        std::snprintf(line, sizeof line,
+                      "{\"kind\":\"interpolation\",\"commanded_sagittal_speed\":%.4f,\"speed_stimulus\":%.3f,"
+                      "\"seed\":%llu,\"sagittal_speed\":%.4f,\"error\":%.4f,\"relative_error\":%.3f,\"fell\":%s}",
+                      v, s, static_cast<unsigned long long>(seed), w.speed, w.speed - v, (w.speed - v) / v,
+                      w.fell ? "true" : "false");
+        std::cout << line << std::endl;
+      }
+  } catch (const std::exception& e) {
+    std::cerr << "felis_bench_behaviour: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
