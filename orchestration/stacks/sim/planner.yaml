@@ -8,3 +8,6 @@ map_source: height_field_file
 map_file: default_map.txt
 embodiment:
   max_slope: 25.0   # deg
+# Attention reports the rough ground itself as obstacles now and then (3-9 cm tracks for a few
+# frames on the 3 cm field); a track it stops reporting leaves the map after 3 s.
+obstacle_forget_time: 3.0

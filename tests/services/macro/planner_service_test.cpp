@@ -466,3 +466,46 @@ TEST(PlannerService, AddsLrfSweepsToTheMapCountsAFallAndItsMapAndPathAreRecorded
   std::filesystem::remove(file);
   std::filesystem::remove(log);
 }
+
+// obstacle_forget_time: a track attention stops reporting leaves the map after that long; a track
+// still reported stays.
+TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReported) {
+  Watcher watch;
+  auto& p = watch.participant();
+  ipc::Publisher<v1::TopologicalMap> map_pub(p, registry::require_topic(topic::kTopologicalMap));
+  ipc::Publisher<v1::PoseWithCovariance> pose_pub(p, registry::require_topic(topic::kPose));
+  ipc::Publisher<v1::Affordances> aff_pub(p, registry::require_topic(topic::kAffordances));
+  Service service("planner_forget_it", "obstacle_forget_time: 1.0\n");
+  for (const bool matched : {map_pub.wait_for_subscribers(1, 20000ms), pose_pub.wait_for_subscribers(1, 20000ms),
+                             aff_pub.wait_for_subscribers(1, 20000ms)})
+    ASSERT_TRUE(matched) << service.output();
+  auto map = grid_map();
+  map_pub.publish(map);
+  auto start_pose = pose(0.4, 0.0, 0.0);
+  pose_pub.publish(start_pose);
+  std::this_thread::sleep_for(300ms);
+  const auto report = [&](std::uint32_t id, double x) {
+    v1::Affordances aff;
+    aff.mutable_header()->set_frame_id("base_link");
+    auto* ob = aff.add_obstacles();
+    ob->set_id(id);
+    ob->mutable_position()->set_x(x);
+    ob->mutable_size()->set_x(0.2);
+    ob->mutable_size()->set_y(0.2);
+    ob->mutable_size()->set_z(0.1);
+    ob->set_height(0.1);
+    aff_pub.publish(aff);
+  };
+  // Track 3 reported for 0.5 s, then silent; track 4 reported all along.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < 3500ms) {
+    if (std::chrono::steady_clock::now() - t0 < 500ms) report(3, 1.0);
+    report(4, 2.0);
+    std::this_thread::sleep_for(50ms);
+    if (std::chrono::steady_clock::now() - t0 < 1200ms) {
+      ASSERT_EQ(service.output().find("obstacle 3: forgotten"), std::string::npos) << "forgotten too early";
+    }
+  }
+  EXPECT_NE(service.output().find("obstacle 3: forgotten"), std::string::npos) << service.output();
+  EXPECT_EQ(service.output().find("obstacle 4: forgotten"), std::string::npos) << service.output();
+}

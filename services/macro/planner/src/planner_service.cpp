@@ -179,6 +179,8 @@ class PlannerService : public node::Node {
                  "Added to an obstacle's half-size: the body's half-width (Embodiment::obstacle_margin)");
     s.add_double("off_path_distance", 0.5, Range::positive(), "m",
                  "The robot farther than this from the current path: replan from where it is");
+    s.add_double("obstacle_forget_time", 0.0, Range::at_least(0), "s",
+                 "An obstacle track not reported for this long leaves the map (0: never)");
     s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
                  "An obstacle track that moved or grew less than this is not re-reported to the map");
     s.add_double("experience_step", 0.3, Range::positive(), "m",
@@ -272,6 +274,8 @@ class PlannerService : public node::Node {
     time_limit_ = seconds(p.get_double("time_limit"));
     off_path_distance_ = p.get_double("off_path_distance");
     obstacle_update_distance_ = p.get_double("obstacle_update_distance");
+    obstacle_forget_time_ = seconds(p.get_double("obstacle_forget_time"));
+    obstacle_seen_.clear();
     experience_step_ = p.get_double("experience_step");
     fall_tilt_ = p.get_double("fall_tilt") * std::numbers::pi / 180.0;
     lrf_cell_ = p.get_double("lrf_cell");
@@ -318,6 +322,7 @@ class PlannerService : public node::Node {
     const double rate = registry::require_topic(topic::kCognitiveMap).nominal_rate_hz;
     map_period_ = seconds(rate > 0 ? 1.0 / rate : 1.0);
     housekeeping_ = create_timer("housekeeping", 250ms, [this](const node::TimerTick&) {
+      forget_obstacles();
       publish_map_if_due();
       update_health();
     });
@@ -452,6 +457,7 @@ class PlannerService : public node::Node {
     bool blocks_path = false;
     std::vector<std::uint32_t> blocking;
     for (const auto& ob : m.obstacles()) {
+      obstacle_seen_[ob.id()] = now();
       const Eigen::Vector3d size = vec(ob.size());
       if ((size.array() < 0).any())
         throw std::invalid_argument("obstacle " + std::to_string(ob.id()) + ": negative size");
@@ -483,6 +489,31 @@ class PlannerService : public node::Node {
       }
     }
     if (blocks_path) plan("obstacle " + std::to_string(blocking.front()) + " on the path");
+  }
+
+  // Attention reports an obstacle track while it sees it; one not reported for obstacle_forget_time
+  // is forgotten (the robot's short-term memory of unpredictable obstacles, Th. 4.2.2's s_unp).
+  void forget_obstacles() {
+    if (obstacle_forget_time_.count() <= 0) return;
+    bool forgot = false;
+    for (auto it = obstacle_seen_.begin(); it != obstacle_seen_.end();) {
+      if (now() - it->second <= obstacle_forget_time_) {
+        ++it;
+        continue;
+      }
+      const auto& known = map_.obstacles();
+      const auto ob = std::find_if(known.begin(), known.end(), [&](const auto& o) { return o.id == it->first; });
+      if (ob != known.end()) {
+        const cm::ObstacleReport gone = *ob;
+        map_.clear_obstacle(gone.id);
+        if (graph_ && !graph_stale_) update_costs(*graph_, map_, gone.center, influence_radius(gone.half_size));
+        log().info("obstacle {}: forgotten (not reported for {:.1f} s)", gone.id,
+                   std::chrono::duration<double>(obstacle_forget_time_).count());
+        forgot = true;
+      }
+      it = obstacle_seen_.erase(it);
+    }
+    if (forgot && goal_ && pose_ && !path_.valid) plan("obstacle forgotten, no valid path");
   }
 
   // Experience for the success estimates (Th. 4.1.1's "successful rate"): each stretch of
@@ -733,6 +764,8 @@ class PlannerService : public node::Node {
   std::chrono::nanoseconds time_limit_{1s};
   double off_path_distance_ = 0.5;
   double obstacle_update_distance_ = 0.05;
+  std::chrono::nanoseconds obstacle_forget_time_{0};
+  std::unordered_map<std::uint32_t, node::Time> obstacle_seen_;  // last report of each obstacle track
   std::uint64_t map_revision_in_ = 0;
 
   std::optional<v1::Goal> goal_;
