@@ -66,6 +66,30 @@ LocomotionInputs standing_inputs(const LocomotionModel& m, double speed) {
   return in;
 }
 
+// The right legs' hip_z axes mirror the left legs': the old turn gives both sides the same angle
+// (a mirror-symmetric posture), turn_antisymmetric the opposite one (README, "Turning").
+TEST(LocomotionController, AntisymmetricTurnGivesTheRightLegsTheOppositeHipZAngle) {
+  const auto& robot = robot_description();
+  for (const bool antisymmetric : {false, true}) {
+    LocomotionParams p;
+    p.turn_antisymmetric = antisymmetric;
+    p.turn_kp = p.turn_ki = 0;
+    const LocomotionModel m = make_locomotion_model(robot, p);
+    LocomotionState s = make_locomotion_state(m);
+    LocomotionInputs in = standing_inputs(m, 1.0);
+    in.direction = 0.5;
+    const LocomotionOutputs& out = step_locomotion(m, s, in);
+    for (const auto& [left, right] : {std::pair{kLf, kRf}, std::pair{kLh, kRh}}) {
+      const auto lz = static_cast<std::size_t>(m.legs[left].hip_z), rz = static_cast<std::size_t>(m.legs[right].hip_z);
+      const double l = out.joint_target[lz] - m.q_ref[lz], r = out.joint_target[rz] - m.q_ref[rz];
+      EXPECT_NEAR(std::abs(l), p.turn_gain * 0.5, 1e-9);
+      // Swing and stance turn the hip opposite ways (the same on both sides).
+      const double phase = s.legs[left].swing == s.legs[right].swing ? 1.0 : -1.0;
+      EXPECT_NEAR(r, (antisymmetric ? -l : l) * phase, 1e-12) << "antisymmetric " << antisymmetric;
+    }
+  }
+}
+
 TEST(LocomotionController, StepsProduceFiniteTargetsWithinLimits) {
   const LocomotionModel m = make_locomotion_model(robot_description(), LocomotionParams{});
   LocomotionState s = make_locomotion_state(m);
