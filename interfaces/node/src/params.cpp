@@ -511,6 +511,11 @@ const std::vector<double>& Params::get_double_list(std::string_view key) const {
 const ParamValue& Params::value(std::string_view key) const { return entry(key).value; }
 ParamType Params::type(std::string_view key) const { return entry(key).type; }
 const std::string& Params::source(std::string_view key) const { return entry(key).source; }
+std::string Params::source_file(std::string_view key) const {
+  const std::string& src = source(key);
+  const auto colon = src.rfind(':');
+  return colon == std::string::npos ? src : src.substr(0, colon);
+}
 std::vector<std::string> Params::keys() const { return order_; }
 
 // ---------------------------------------------------------------------------------------------

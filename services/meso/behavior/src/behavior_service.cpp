@@ -33,12 +33,6 @@ double yaw_of(const v1::Quaternion& q) {
   return std::atan2(m(1, 0), m(0, 0));
 }
 
-std::string file_of(const node::Params& p) {
-  const std::string& src = p.source("cruise_speed");
-  const auto colon = src.rfind(':');
-  return colon == std::string::npos ? src : src.substr(0, colon);
-}
-
 }  // namespace
 
 class BehaviorService : public node::Node {
@@ -58,7 +52,7 @@ class BehaviorService : public node::Node {
   node::CallbackResult on_configure() override {
     const auto& p = params();
     try {
-      follower_params_ = path_follower_params_from(p, file_of(p));
+      follower_params_ = path_follower_params_from(p, p.source_file("cruise_speed"));
     } catch (const std::exception& e) {
       log().error("configure: {}", e.what());
       return node::CallbackResult::kFailure;

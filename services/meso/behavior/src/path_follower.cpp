@@ -104,7 +104,6 @@ PathFollowerOutputs step_path_follower(const PathFollowerParams& p, PathFollower
       best_segment = i;
     }
   }
-  if (s.path.size() == 1) best_d2 = (robot - s.path.front()).squaredNorm();
   s.segment = best_segment;
   out.cross_track = std::sqrt(best_d2);
   out.distance_to_go = s.arc.back() - best_arc + (s.path.size() == 1 ? out.cross_track : 0.0);

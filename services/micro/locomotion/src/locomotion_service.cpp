@@ -36,12 +36,6 @@ nanoseconds seconds(double s) {
   return duration_cast<nanoseconds>(std::chrono::duration<double>(s));
 }
 
-std::string file_of(const node::Params& p) {
-  const std::string& src = p.source("rhythm.tau");
-  const auto colon = src.rfind(':');
-  return colon == std::string::npos ? src : src.substr(0, colon);
-}
-
 }  // namespace
 
 class LocomotionService : public node::Node {
@@ -77,7 +71,7 @@ class LocomotionService : public node::Node {
       const std::string& file = p.get_string("robot_description");
       robot_ = file.empty() ? robot::load_default_robot_description()
                             : robot::load_robot_description(file);
-      model_ = make_locomotion_model(*robot_, checked_locomotion_params(p, file_of(p)));
+      model_ = make_locomotion_model(*robot_, checked_locomotion_params(p, p.source_file("rhythm.tau")));
     } catch (const std::exception& e) {
       log().error("configure: {}", e.what());
       return node::CallbackResult::kFailure;

@@ -138,6 +138,8 @@ class Params {
   ParamType type(std::string_view key) const;
   // "file.yaml:12" for a value read from a file, "default" for a declared default.
   const std::string& source(std::string_view key) const;
+  // The file part of source(): "file.yaml" (or "default"), for errors that name the file.
+  std::string source_file(std::string_view key) const;
   // Keys in declaration order.
   std::vector<std::string> keys() const;
 
