@@ -1,7 +1,8 @@
 # The dashboard's tests (web_dashboard/README.md "Tests"): a fixture log from the plant's scripted
-# trot plus synthetic service topics, every message decoded with protobufjs, every registry topic
-# through MCAP, `felis dashboard`, and the built site in headless Chromium (playwright-core with
-# Debian's chromium). No network: npm packages come from web_dashboard/node_modules.
+# trot plus synthetic service topics (localized pose, walking provision, replans and a plan
+# without a path among them), every message decoded with protobufjs, every registry topic through
+# MCAP, `felis dashboard`, and the built site in headless Chromium (playwright-core with Debian's
+# chromium). No network: npm packages come from web_dashboard/node_modules.
 find_program(FELIS_NODE node REQUIRED)
 set(dash ${CMAKE_SOURCE_DIR}/web_dashboard)
 set(fixture ${CMAKE_CURRENT_BINARY_DIR}/fixture/trot)
@@ -18,9 +19,9 @@ add_test(NAME dashboard_reader_decodes_every_fixture_message_as_written
   COMMAND ${FELIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/decode_check.mjs ${dash} ${fixture}.mcap ${fixture}.expected.jsonl)
 set_tests_properties(dashboard_reader_decodes_every_fixture_message_as_written PROPERTIES FIXTURES_REQUIRED dashboard_log TIMEOUT 120)
 
-add_test(NAME dashboard_rules_footfalls_tilt_percentiles_health_on_hand_made_samples
+add_test(NAME dashboard_rules_footfalls_tilt_health_pose_error_on_hand_made_samples
   COMMAND ${FELIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/analysis_test.mjs ${dash})
-set_tests_properties(dashboard_rules_footfalls_tilt_percentiles_health_on_hand_made_samples PROPERTIES TIMEOUT 60)
+set_tests_properties(dashboard_rules_footfalls_tilt_health_pose_error_on_hand_made_samples PROPERTIES TIMEOUT 60)
 
 felis_test(mcap_schema_roundtrip_test SOURCES mcap_schema_roundtrip_test.cpp LINK felis_mcap felis_msgs felis_registry felis_process)
 target_compile_definitions(mcap_schema_roundtrip_test PRIVATE FELIS_NODE="${FELIS_NODE}" FELIS_DASHBOARD_DIR="${dash}"

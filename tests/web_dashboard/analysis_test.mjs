@@ -1,5 +1,6 @@
 // The dashboard's pure rules (web_dashboard/src/analysis.js) on hand-made samples: the footfall
-// rule's chatter bridging and blip dropping, the contact source, tilt, percentiles and health.
+// rule's chatter bridging and blip dropping, the contact source, tilt, percentiles, health and
+// the pose estimate's error against the nearest ground truth.
 //   node analysis_test.mjs <web_dashboard dir>
 import assert from "node:assert/strict";
 import path from "node:path";
@@ -81,4 +82,50 @@ test("commanded position: the last command naming the joint at or before each ti
   const cmd = (t, joints) => ({ t, msg: { joints: joints.map(([name, position]) => ({ name, position })) } });
   const commands = [cmd(0.1, [["k", 1]]), cmd(0.2, [["h", 5]]), cmd(0.3, [["k", 2]])];
   assert.deepEqual(a.commandedAt(commands, "k", [0, 0.1, 0.25, 0.3, 1]), [null, 1, 1, 2, 2]);
+});
+
+const deg = Math.PI / 180;
+// Columns of poses: [[ns, x, y, yaw (deg)], ...].
+const poses = (rows) => ({ ns: rows.map((r) => r[0]), x: rows.map((r) => r[1]), y: rows.map((r) => r[2]), yaw: rows.map((r) => r[3] * deg) });
+
+test("pose error: each estimate against the ground-truth sample nearest in stamp, not the one at or before it", () => {
+  const truth = poses([[0, 0, 0, 0], [5 * ms, 1, 0, 10], [10 * ms, 2, 0, 20]]);
+  const e = a.poseErrors(truth, poses([[8 * ms, 2, 1, 25], [6 * ms, 1, 0, 10], [-1 * ms, 0, 0.5, 0]]));
+  assert.deepEqual(e.truth, [2, 1, 0]);
+  assert.deepEqual(e.xy, [1, 0, 0.5]);
+  assert.ok(Math.abs(e.yaw[0] - 5 * deg) < 1e-12 && e.yaw[1] === 0);
+  assert.equal(e.matched, 3);
+});
+
+test("pose error: a tie goes to the earlier sample; beyond the last sample the last one is nearest", () => {
+  const truth = poses([[0, 0, 0, 0], [10 * ms, 1, 0, 0]]);
+  assert.deepEqual(a.poseErrors(truth, poses([[5 * ms, 0, 0, 0], [12 * ms, 1, 0, 0]])).truth, [0, 1]);
+});
+
+test("pose error: none for an estimate with no ground truth within 50 ms, or with no ground truth at all", () => {
+  const truth = poses([[0, 0, 0, 0], [200 * ms, 1, 0, 0]]);
+  const e = a.poseErrors(truth, poses([[100 * ms, 0, 0, 0], [240 * ms, 1, 0.3, 0], [260 * ms, 1, 0, 0]]));
+  assert.deepEqual(e.xy, [null, 0.3, null]);
+  assert.equal(e.matched, 1);
+  assert.equal(a.POSE_MATCH_MAX_GAP_NS, 50 * ms);
+  assert.deepEqual(a.poseErrors(poses([]), poses([[0, 0, 0, 0]])), { xy: [null], yaw: [null], truth: [null], matched: 0 });
+});
+
+test("pose error: yaw error wraps across +-180 deg", () => {
+  const e = a.poseErrors(poses([[0, 0, 0, 179], [5 * ms, 0, 0, -179]]), poses([[0, 0, 0, -179], [5 * ms, 0, 0, 178]]));
+  assert.ok(Math.abs(e.yaw[0] - 2 * deg) < 1e-12, `${e.yaw[0] / deg}`);
+  assert.ok(Math.abs(e.yaw[1] + 3 * deg) < 1e-12, `${e.yaw[1] / deg}`);
+  assert.ok(Math.abs(a.wrapAngle(3 * Math.PI) + Math.PI) < 1e-12 && Math.abs(a.wrapAngle(-0.5) + 0.5) < 1e-15);
+});
+
+test("pose error: ground truth out of stamp order (two publishers interleaved) is matched by stamp", () => {
+  const truth = poses([[10 * ms, 2, 0, 0], [0, 0, 0, 0], [5 * ms, 1, 0, 0]]);
+  const e = a.poseErrors(truth, poses([[1 * ms, 0, 0, 0], [9 * ms, 2, 0, 0], [4 * ms, 1, 0, 0]]));
+  assert.deepEqual(e.truth, [1, 0, 2]);
+  assert.deepEqual(e.xy, [0, 0, 0]);
+});
+
+test("summary of a series skips the gaps", () => {
+  assert.deepEqual(a.summary([null, 1, 3, null, 2]), { n: 3, mean: 2, max: 3, last: 2 });
+  assert.ok(Number.isNaN(a.summary([null]).mean));
 });

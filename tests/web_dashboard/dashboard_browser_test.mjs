@@ -1,7 +1,9 @@
 // The built dashboard in headless Chromium (Debian's /usr/bin/chromium through playwright-core),
 // served by `felis dashboard <log> --serve --port 0`, on the fixture log of dashboard_fixture:
-// every panel renders with the counts of the fixture's sidecar, the time cursor (slider and a
-// click on a plot) moves every panel, and a log without most topics makes panels say so.
+// every panel renders with the counts of the fixture's sidecar (the pose error with the values
+// the fixture made the estimates with, the plan in effect and the earlier ones at each cursor),
+// the time cursor (slider and a click on a plot) moves every panel, and a log without most
+// topics makes panels say so.
 // With --main-job <dashboard_fixture exe>: the same checks on a generated log of the main job's
 // shape (150 s simulated on wall-clock log times, its topics, rates and sizes: ~830 MB), read
 // through HTTP ranges, on simulated time; the log is deleted afterwards.
@@ -28,6 +30,7 @@ function check(name, ok, detail = "") {
   if (!ok) ++failures;
 }
 const eq = (name, got, want) => check(name, String(got) === String(want), `got ${got}, want ${want}`);
+const near = (name, got, want, tol) => check(name, Math.abs(Number(got) - want) <= tol, `got ${got}, want ${want} +- ${tol}`);
 
 // felis dashboard <log> --serve --port 0; resolves with the URL it prints.
 function serve(log) {
@@ -66,7 +69,7 @@ const profile = path.join(work, "chromium-profile");
 const context = await chromium.launchPersistentContext(profile, {
   executablePath: process.env.FELIS_CHROMIUM ?? "/usr/bin/chromium",
   headless: true,
-  viewport: { width: 1400, height: 2100 },  // the whole page: no scrolling under the sticky header
+  viewport: { width: 1400, height: 3000 },  // the whole page: no scrolling under the sticky header
   args: [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
     "--disable-component-update", "--disable-sync", "--enable-unsafe-swiftshader",
@@ -127,7 +130,7 @@ async function run() {
   }
 
   const data = (sel) => page.$eval(sel, (e) => ({ ...e.dataset }));
-  const panels = ["summary", "map", "gait", "cpg", "joints", "imu", "topology", "health"];
+  const panels = ["summary", "map", "pose", "provision", "gait", "cpg", "joints", "imu", "topology", "health"];
   for (const p of panels) eq(`panel ${p} has data`, (await data(`#panel-${p}`)).empty, "false");
 
   const topics = expected.topics;
@@ -140,8 +143,53 @@ async function run() {
 
   const map = await data("#panel-map");
   eq("map: ground-truth poses", map.count, topics["/sim/ground_truth"]);
+  eq("map: localized poses", map.poses, topics["/meso/localization/pose"]);
   eq("map: goals", map.goals, topics["/macro/planner/goal"]);
   eq("map: planned paths", map.paths, topics["/macro/planner/path"]);
+  const noPaths = expected.paths.filter((p) => p.poses === 0).length;
+  check("map: the fixture has a plan without a path", noPaths > 0 && expected.paths.some((p) => p.status === "PLANNER_STATUS_NO_SOLUTION" && p.poses === 0));
+  eq("map: plans without a path", map.noPaths, noPaths);
+  const legend = await page.$eval("#panel-map .legend", (e) => e.textContent);
+  for (const item of ["ground truth", "localized pose", "path in effect", `earlier paths (${expected.paths.length - 1} replans)`, "goal", `no path (${noPaths} of ${expected.paths.length} plans)`]) {
+    check(`map: legend says "${item}"`, legend.includes(item), legend);
+  }
+  // The estimate's trajectory in its legend colour (#ff7f0e), beside the ground truth's (#1f77b4).
+  const inkOf = (sel, [r, g, b]) =>
+    page.$eval(sel, (c, [r, g, b]) => {
+      const px = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < px.length; i += 4) if (Math.abs(px[i] - r) < 30 && Math.abs(px[i + 1] - g) < 30 && Math.abs(px[i + 2] - b) < 30) ++n;
+      return n;
+    }, [r, g, b]);
+  const orange = await inkOf("#panel-map canvas", [0xff, 0x7f, 0x0e]);
+  const blue = await inkOf("#panel-map canvas", [0x1f, 0x77, 0xb4]);
+  check("map: the localized pose trajectory is drawn", orange > 40, `${orange} orange pixels`);
+  check("map: the ground-truth trajectory is drawn", blue > 40, `${blue} blue pixels`);
+
+  // The pose error against the ground truth is what the fixture made the estimates with (each
+  // against the ground-truth sample nearest in stamp).
+  const pose = await data("#panel-pose");
+  eq("pose: estimates", pose.count, topics["/meso/localization/pose"]);
+  eq("pose: every estimate matched to a ground-truth sample", pose.matched, expected.pose.estimates);
+  near("pose: mean x-y error", pose.xyMean, expected.pose.xy_mean, 1e-9);
+  near("pose: max x-y error", pose.xyMax, expected.pose.xy_max, 1e-9);
+  near("pose: last x-y error", pose.xyLast, expected.pose.xy_last, 1e-9);
+  near("pose: max |yaw error| (deg)", pose.yawAbsMax, expected.pose.yaw_abs_max, 1e-6);
+  near("pose: mean |yaw error| (deg)", pose.yawAbsMean, expected.pose.yaw_abs_mean, 1e-6);
+  eq("pose: one chart", await page.$$eval("#panel-pose .uplot", (c) => c.length), 1);
+  eq("pose: x-y and yaw error series", await page.$$eval("#panel-pose .u-legend .u-series", (s) => s.slice(1).map((e) => e.querySelector(".u-label").textContent).join("|")), "x-y error (m)|yaw error (°)");
+
+  const provision = await data("#panel-provision");
+  eq("provision: provisions", provision.count, topics["/meso/behavior/walking_provision"]);
+  eq("provision: provisions with S_STIM > 0", provision.walking, expected.provision.walking);
+  near("provision: max sagittal speed", provision.sagittalMax, expected.provision.sagittal_max, 1e-12);
+  near("provision: max |turning rate|", provision.turningAbsMax, expected.provision.turning_abs_max, 1e-12);
+  eq("provision: gait hints", provision.hints, expected.provision.hints);
+  eq(
+    "provision: speed and S_STIM charts with their series",
+    await page.$$eval("#panel-provision .uplot", (charts) => charts.map((c) => [...c.querySelectorAll(".u-legend .u-series")].slice(1).map((e) => e.querySelector(".u-label").textContent).join("|")).join(" / ")),
+    "sagittal (m/s)|coronal (m/s)|turning rate (rad/s) / S_STIM|gait hint",
+  );
 
   const gait = await data("#panel-gait");
   eq("gait: contact source", gait.source, expected.gait_source);
@@ -218,14 +266,31 @@ async function run() {
     expected.topology.stamps_ns.forEach((ns, k) => (ns <= t * 1e9 ? (i = k) : 0));
     return i;
   };
+  // The plan in effect at t (the last at or before it, else the first), the earlier ones with a
+  // path drawn behind it, and the pose error at the last estimate at or before t.
+  const mapAt = async (t) => {
+    let k = 0;
+    expected.paths.forEach((p, i) => (p.t <= t ? (k = i) : 0));
+    const want = { plan: k, planPosesAt: expected.paths[k].poses, earlier: expected.paths.slice(0, k).filter((p) => p.poses >= 2).length, noPath: expected.paths[k].poses === 0 };
+    const got = await data("#panel-map");
+    for (const [key, v] of Object.entries(want)) eq(`cursor ${t} s: map ${key}`, got[key], v);
+    const text = await page.$eval("#panel-map .readout", (e) => e.textContent);
+    check(`cursor ${t} s: map readout ${want.noPath ? "says there is no path" : "gives the plan's poses"}`, want.noPath ? /no path \(NO_SOLUTION\)/.test(text) : text.includes(`${want.planPosesAt} poses`), text);
+    let i = -1;
+    expected.pose.t.forEach((te, n) => (te <= t ? (i = n) : 0));
+    const poseText = await page.$eval("#panel-pose .readout", (e) => e.textContent);
+    if (i >= 0) check(`cursor ${t} s: pose error at the cursor`, poseText.includes(`error ${expected.pose.xy[i].toFixed(3)} m, yaw ${expected.pose.yaw_deg[i].toFixed(2)}°`), poseText);
+  };
   const topo1 = await topologyAt(1.03);
   const before = await readouts();
   eq("cursor: body[data-cursor] follows the slider", Number((await page.evaluate(() => document.body.dataset.cursor))).toFixed(2), "1.03");
   eq("cursor: topology frame at 1.03 s", topo1.frame, frameAt(1.03));
   eq("cursor: topology nodes at 1.03 s", topo1.nodes, expected.topology.nodes[frameAt(1.03)]);
   eq("cursor: topology edges at 1.03 s", topo1.edges, expected.topology.edges[frameAt(1.03)]);
+  await mapAt(1.03);
   await page.screenshot({ path: path.join(artifacts, "dashboard_cursor_1s.png"), fullPage: false });
   const topo3 = await topologyAt(3.21);
+  await mapAt(3.21);
   const after = await readouts();
   for (const p of panels) check(`cursor: ${p} readout changes`, before[`panel-${p}`] && before[`panel-${p}`] !== after[`panel-${p}`], `${before[`panel-${p}`]?.slice(0, 60)} -> ${after[`panel-${p}`]?.slice(0, 60)}`);
   eq("cursor: topology nodes at 3.21 s", topo3.nodes, expected.topology.nodes[frameAt(3.21)]);
@@ -235,6 +300,7 @@ async function run() {
     const topoLate = await topologyAt(late);
     eq(`cursor: topology frame at ${late.toFixed(3)} s`, topoLate.frame, frameAt(late));
     eq(`cursor: topology nodes at ${late.toFixed(3)} s`, topoLate.nodes, expected.topology.nodes[frameAt(late)]);
+    await mapAt(late);
     await page.screenshot({ path: path.join(artifacts, "dashboard_main_job_late.png"), fullPage: false });
   }
 
@@ -249,7 +315,13 @@ async function run() {
   check("cursor: the click moved the other panels", (await readouts())["panel-joints"] !== after["panel-joints"]);
 
   const shot = path.join(artifacts, mainJob ? "dashboard_main_job.png" : "dashboard.png");
+  if (!mainJob) {
+    await topologyAt(3.6);
+    await mapAt(3.6);
+    await page.screenshot({ path: path.join(artifacts, "dashboard_cursor_3.6s.png"), fullPage: false });
+  }
   await topologyAt(mainJob ? 40.5 : 2.5);
+  await mapAt(mainJob ? 40.5 : 2.5);
   await page.screenshot({ path: shot, fullPage: false });
   console.log(`screenshot: ${shot}`);
   check("no page errors", errors.length === 0, errors.slice(0, 3).join(" | "));
@@ -270,6 +342,9 @@ async function run() {
       if (present) eq(`sparse log: ${p} has data`, d.empty, "false");
       else check(`sparse log: ${p} says it has no data`, d.empty === "true" && /^No /.test(d.text), d.text);
     }
+    check("sparse log: the pose panel says there is no ground truth to compare with", /^No \/sim\/ground_truth to compare/.test(await sparse.$eval("#panel-pose .nodata", (e) => e.textContent)));
+    const sparseMap = await sparse.$eval("#panel-map", (e) => ({ ...e.dataset, legend: e.querySelector(".legend")?.textContent }));
+    check("sparse log: the map draws the localized pose alone", sparseMap.count === "0" && Number(sparseMap.poses) > 0 && sparseMap.legend === "localized pose", JSON.stringify(sparseMap));
     await sparse.screenshot({ path: path.join(artifacts, "dashboard_sparse.png"), fullPage: false });
   }
   // A log cut short (a crashed recorder): streamed up to the cut, with a note.

@@ -7,13 +7,17 @@
 // publish: /micro/locomotion/state (sinusoidal oscillators locked to the trot's phase, not the
 // CPG), /micro/attention/topology (a small grid graph whose size changes per frame),
 // /sim/annotations (gait labels), /system/heartbeat, /system/events (a restart),
-// /macro/planner/{goal,path} and /sim/scenario_result.
+// /meso/localization/pose (the true pose moved and turned by a known, growing error),
+// /meso/behavior/walking_provision, /macro/planner/goal, /macro/planner/path (a plan, a replan,
+// one without a path (NO_SOLUTION), another replan) and /sim/scenario_result.
 //
 // Outputs: <out>.mcap; <out>.json (sidecar: counts, footfalls per leg by the rule of the
-// dashboard's src/analysis.js, implemented here independently); <out>.expected.jsonl (every
-// message as protobuf JSON with the topic and channel sequence, for the decoding test).
+// dashboard's src/analysis.js, implemented here independently, the pose error of each estimate,
+// the provision's extremes, the plans); <out>.expected.jsonl (every message as protobuf JSON with
+// the topic and channel sequence, for the decoding test).
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -24,6 +28,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "felis/record/mcap.h"
@@ -211,6 +216,99 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+template <class T>
+void json_array(std::ostream& j, const std::vector<T>& v) {
+  j << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) j << (i ? ", " : "") << v[i];
+  j << "]";
+}
+
+// A localized pose of base_link in map made from the true one: moved by `offset` (m, in map) and
+// turned by `yaw_offset` (rad) about map's z, so that its x-y and yaw errors are exactly those.
+v1::PoseWithCovariance estimate_of(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation, const Eigen::Vector2d& offset,
+                                   double yaw_offset) {
+  v1::PoseWithCovariance e;
+  e.mutable_header()->set_frame_id("map");
+  e.set_child_frame_id("base_link");
+  set_vec(e.mutable_pose()->mutable_position(), position + Eigen::Vector3d(offset.x(), offset.y(), 0.0));
+  set_quat(e.mutable_pose()->mutable_orientation(), Eigen::Quaterniond(Eigen::AngleAxisd(yaw_offset, Eigen::Vector3d::UnitZ())) * orientation);
+  for (int c = 0; c < 36; ++c) e.add_covariance(c % 7 == 0 ? 1e-3 : 0.0);
+  return e;
+}
+
+// What the pose-error panel must show: per estimate its time on the dashboard's time line and
+// the error it was made with against the ground-truth sample nearest to it in stamp.
+struct PoseErrorLog {
+  std::vector<double> t, xy, yaw_deg;
+
+  void add(double t_s, const Eigen::Vector2d& offset, double yaw_offset) {
+    t.push_back(t_s);
+    xy.push_back(offset.norm());
+    yaw_deg.push_back(yaw_offset * 180.0 / std::numbers::pi);
+  }
+
+  void json(std::ostream& j) const {
+    double sum = 0, max = 0, yaw_sum = 0, yaw_max = 0;
+    for (std::size_t i = 0; i < xy.size(); ++i) {
+      sum += xy[i];
+      max = std::max(max, xy[i]);
+      yaw_sum += std::abs(yaw_deg[i]);
+      yaw_max = std::max(yaw_max, std::abs(yaw_deg[i]));
+    }
+    const double n = static_cast<double>(std::max<std::size_t>(1, xy.size()));
+    j << "  \"pose\": {\"estimates\": " << xy.size() << ", \"xy_mean\": " << sum / n << ", \"xy_max\": " << max
+      << ", \"xy_last\": " << (xy.empty() ? 0.0 : xy.back()) << ", \"yaw_abs_mean\": " << yaw_sum / n << ", \"yaw_abs_max\": " << yaw_max
+      << ",\n    \"t\": ";
+    json_array(j, t);
+    j << ",\n    \"xy\": ";
+    json_array(j, xy);
+    j << ",\n    \"yaw_deg\": ";
+    json_array(j, yaw_deg);
+    j << "},\n";
+  }
+};
+
+// What the provision panel must count.
+struct ProvisionLog {
+  int walking = 0;  // provisions with S_STIM > 0
+  double sagittal_max = -1e300, turning_abs_max = 0;
+  std::map<int, int> hints;  // GaitHint -> provisions
+
+  void add(const v1::WalkingProvision& p) {
+    walking += p.speed_stimulus() > 0 ? 1 : 0;
+    sagittal_max = std::max(sagittal_max, p.sagittal_speed());
+    turning_abs_max = std::max(turning_abs_max, std::abs(p.turning_rate()));
+    ++hints[p.gait_hint()];
+  }
+
+  void json(std::ostream& j) const {
+    j << "  \"provision\": {\"walking\": " << walking << ", \"sagittal_max\": " << sagittal_max << ", \"turning_abs_max\": " << turning_abs_max
+      << ", \"hints\": \"";
+    bool first = true;
+    for (const auto& [hint, n] : hints) {
+      j << (first ? "" : " ") << v1::GaitHint_Name(static_cast<v1::GaitHint>(hint)) << ":" << n;
+      first = false;
+    }
+    j << "\"},\n";
+  }
+};
+
+// The plans in the log: time on the dashboard's time line, poses, status.
+struct PathLog {
+  std::vector<std::tuple<double, int, std::string>> paths;
+
+  void add(double t_s, const v1::Path& p) { paths.emplace_back(t_s, p.poses_size(), v1::PlannerStatus_Name(p.status())); }
+
+  void json(std::ostream& j) const {
+    j << "  \"paths\": [";
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      const auto& [t, poses, status] = paths[i];
+      j << (i ? ",\n    " : "\n    ") << "{\"t\": " << t << ", \"poses\": " << poses << ", \"status\": " << json_string(status) << "}";
+    }
+    j << "\n  ],\n";
+  }
+};
+
 // A log of the main job's shape (runs/main-*: stack sim_full, 150 s simulated at a real-time
 // factor of 0.45, ~890 MB): its topics at its rates and message sizes, simulated header stamps
 // under log times on the recorder's wall clock, /clock in lock step. The body moves kinematically
@@ -278,6 +376,9 @@ int write_main_job(const std::string& base, double seconds) {
   double x = 0, y = 0, heading = 0, distance = 0;
   const int ticks = static_cast<int>(std::lround(seconds * kHz));
   int frame = 0, paths = 0;
+  PoseErrorLog pose_errors;
+  ProvisionLog provisions;
+  PathLog path_log;
   for (int k = 0; k <= ticks; ++k) {
     const double t = static_cast<double>(k) / kHz;
     const std::int64_t stamp = sim(t);
@@ -330,6 +431,23 @@ int write_main_job(const std::string& base, double seconds) {
       set_vec(o->mutable_size(), {0.3, 0.2, 0.04});
     }
     log.write(topic::kGroundTruth, gt, stamp, wall(t, 0.1));
+    if (k % 13 == 6) {  // 15.4 Hz localized pose drifting from 0.1 to 0.5 m, like the main job's
+      const Eigen::Vector2d offset(0.1 + 0.4 * t / seconds, 0.03 * std::sin(t / 10));
+      const double yaw_offset = (2.0 + 2.0 * std::sin(t / 20)) * std::numbers::pi / 180;
+      auto e = estimate_of({x, y, 0.42}, Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ())), offset, yaw_offset);
+      log.write(topic::kPose, e, stamp, wall(t, 1.05));
+      pose_errors.add(t, offset, yaw_offset);
+    }
+    if (k % 10 == 0) {  // 20 Hz walking provision
+      v1::WalkingProvision wp;
+      wp.mutable_header()->set_frame_id("base_link");
+      wp.set_sagittal_speed(walking ? 0.1 : 0.0);
+      wp.set_turning_rate(walking ? 0.12 : 0.0);
+      wp.set_speed_stimulus(walking ? 1.0 : 0.0);
+      wp.set_gait_hint(walking ? v1::GAIT_HINT_UNSPECIFIED : v1::GAIT_HINT_STAND);
+      log.write(topic::kWalkingProvision, wp, stamp, wall(t, 0.4));
+      provisions.add(wp);
+    }
     log.write(topic::kFootContacts, fc, stamp, wall(t, 0.2));
     for (int half = 0; half < 2; ++half) {  // 400 Hz IMU
       v1::Imu imu;
@@ -441,12 +559,16 @@ int write_main_job(const std::string& base, double seconds) {
     if (k % (kHz * 12) == 25 && paths < 12) {
       v1::Path p;
       p.mutable_header()->set_frame_id("map");
-      for (int i = 0; i <= 8; ++i) {
+      const bool solved = paths != 3 && paths != 8;  // two replans that found no path
+      for (int i = 0; solved && i <= 8; ++i) {
         auto* pose = p.add_poses();
         set_vec(pose->mutable_position(), {x + (5.0 - x) * i / 8, y + (1.0 - y) * i / 8, 0.0});
       }
       p.set_planner("neural");
+      p.set_replanned(paths > 0);
+      p.set_status(solved ? v1::PLANNER_STATUS_EXACT_SOLUTION : v1::PLANNER_STATUS_NO_SOLUTION);
       log.write(topic::kPath, p, stamp, wall(t, 3.3));
+      path_log.add(t, p);
       ++paths;
     }
   }
@@ -506,6 +628,9 @@ int write_main_job(const std::string& base, double seconds) {
     first = false;
   }
   j << "\n  },\n  \"joints\": " << robot.joints().size() << ",\n";
+  pose_errors.json(j);
+  provisions.json(j);
+  path_log.json(j);
   j << "  \"scenario\": {\"success\": false, \"criteria\": 1, \"falls\": 0, \"distance_m\": " << distance << "}\n}\n";
   std::cout << "dashboard_fixture: wrote " << base << ".mcap (main-job shape, " << seconds << " s simulated; footfalls " << footfalls << ")\n";
   return 0;
@@ -556,26 +681,30 @@ int main(int argc, char** argv) {
     set_quat(goal.mutable_target()->mutable_orientation(), Eigen::Quaterniond::Identity());
     goal.set_position_tolerance(0.15);
     goal.set_yaw_tolerance(3.2);
-    auto plan = [&](double t, bool replanned) {
+    // A plan of n poses bulging sideways by `bulge` m; n = 0: the planner found no path.
+    PathLog path_log;
+    auto plan = [&](double t, int n, double bulge) {
       v1::Path p;
       p.mutable_header()->set_frame_id("map");
-      const int n = replanned ? 7 : 5;
       for (int i = 0; i < n; ++i) {
         const double s = static_cast<double>(i) / (n - 1);
         auto* pose = p.add_poses();
-        set_vec(pose->mutable_position(), {s * 1.35, replanned ? 0.12 * std::sin(std::numbers::pi * s) : 0.0, 0.0});
+        set_vec(pose->mutable_position(), {s * 1.35, bulge * std::sin(std::numbers::pi * s), 0.0});
         set_quat(pose->mutable_orientation(), Eigen::Quaterniond::Identity());
       }
-      p.set_cost(replanned ? 3.4 : 3.0);
+      p.set_cost(n ? 3.0 + std::abs(bulge) * 3 : 0.0);
       p.set_planner("neural");
       p.set_neurons_on_path(static_cast<std::uint32_t>(n));
-      p.set_planning_time_ns(replanned ? 4'000'000 : 2'500'000);
-      p.set_replanned(replanned);
-      p.set_status(v1::PLANNER_STATUS_EXACT_SOLUTION);
+      p.set_planning_time_ns(t > 0 ? 4'000'000 : 2'500'000);
+      p.set_replanned(t > 0);
+      p.set_status(n ? v1::PLANNER_STATUS_EXACT_SOLUTION : v1::PLANNER_STATUS_NO_SOLUTION);
       log.write(topic::kPath, p, stamp_of(t));
+      path_log.add(t, p);
     };
     log.write(topic::kGoal, goal, stamp_of(0));
-    plan(0, false);
+    plan(0, 5, 0.0);
+    PoseErrorLog pose_errors;
+    ProvisionLog provisions;
 
     auto event = [&](double t, const std::string& kind, const std::string& source, const std::string& text) {
       v1::SystemEvent e;
@@ -647,6 +776,31 @@ int main(int argc, char** argv) {
       log.write(topic::kGroundTruth, gt, ns);
       log.write(topic::kFootContacts, fc, ns);
       path.push_back(s.base.position);
+
+      // 10 Hz localized pose of this period's true pose, stamped 2 ms before or after it: the
+      // ground-truth sample nearest in stamp (5 ms apart) is this one, the one at or before it
+      // is the previous one for half of them.
+      if (k % 20 == 7) {
+        const Eigen::Vector2d offset(0.02 + 0.03 * t, -0.01 * t);
+        const double yaw_offset = (1.5 + 0.5 * t) * std::numbers::pi / 180;
+        auto e = estimate_of(s.base.position, s.base.orientation, offset, yaw_offset);
+        const std::int64_t skew = (k / 20) % 2 ? 2'000'000 : -2'000'000;
+        log.write(topic::kPose, e, ns + skew, ns);
+        pose_errors.add(t, offset, yaw_offset);
+      }
+      if (k % 10 == 3) {  // 20 Hz walking provision: stand, then trot on the ramp of S_STIM
+        const double stim = std::clamp((t - trot.ramp_start) / trot.ramp_time, 0.0, 1.0);
+        const bool walking = t >= trot.ramp_start;
+        v1::WalkingProvision wp;
+        wp.mutable_header()->set_frame_id("base_link");
+        wp.set_sagittal_speed(walking ? 0.12 * stim : 0.0);
+        wp.set_coronal_speed(walking ? 0.01 : 0.0);
+        wp.set_turning_rate(walking ? 0.15 * std::sin(t) : 0.0);
+        wp.set_speed_stimulus(stim);
+        wp.set_gait_hint(walking ? v1::GAIT_HINT_TROT : v1::GAIT_HINT_STAND);
+        log.write(topic::kWalkingProvision, wp, ns);
+        provisions.add(wp);
+      }
 
       v1::JointState js;
       for (std::size_t j = 0; j < robot.joints().size(); ++j) {
@@ -738,7 +892,9 @@ int main(int argc, char** argv) {
         event(t, "exited", "attention", "signal 11 (SIGSEGV)");
         event(t, "restart_scheduled", "attention", "restart 1 in 0.5 s");
       }
-      if (k == periods / 2) plan(t, true);
+      if (k == periods / 2) plan(t, 7, 0.12);
+      if (k == periods * 7 / 10) plan(t, 0, 0.0);  // no solution: the robot has no path
+      if (k == periods * 17 / 20) plan(t, 6, -0.1);
 
       if (k == periods) break;
       sim::trot_targets(robot, trot, t, cmd);
@@ -797,8 +953,14 @@ int main(int argc, char** argv) {
     log.write(topic::kScenarioResult, result, stamp_of(seconds));
     log.close();
 
-    {  // A log with IMU and heartbeats only: the other panels must say that they have no data.
+    // A log with IMU, heartbeats and a localized pose only (a robot without the simulation): the
+    // map draws the estimate, the other panels must say that they have no data.
+    {
       Log sparse(base + "_sparse");
+      for (int i = 0; i < 10; ++i) {
+        auto e = estimate_of({0.05 * i, 0.0, 0.3}, Eigen::Quaterniond::Identity(), {0.0, 0.0}, 0.0);
+        sparse.write(topic::kPose, e, stamp_of(i * 0.1));
+      }
       for (int i = 0; i < 400; ++i) {
         v1::Imu imu;
         imu.mutable_header()->set_frame_id("imu_link");
@@ -848,7 +1010,10 @@ int main(int argc, char** argv) {
       first = false;
     }
     j << "\n  },\n  \"joints\": " << robot.joints().size() << ",\n  \"leg_joints_commanded\": 16,\n";
-    j << "  \"sparse\": " << json_string(base + "_sparse") << ",\n  \"sparse_panels\": [\"imu\", \"health\"],\n";
+    j << "  \"sparse\": " << json_string(base + "_sparse") << ",\n  \"sparse_panels\": [\"map\", \"imu\", \"health\"],\n";
+    pose_errors.json(j);
+    provisions.json(j);
+    path_log.json(j);
     j << "  \"scenario\": {\"success\": " << (result.success() ? "true" : "false") << ", \"criteria\": " << result.criteria_size()
       << ", \"falls\": " << falls << ", \"distance_m\": " << distance << "}\n}\n";
     std::cout << "dashboard_fixture: wrote " << base << ".mcap (" << seconds << " s; footfalls " << footfalls << ", falls " << falls

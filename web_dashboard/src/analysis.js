@@ -230,3 +230,58 @@ export function valuesAt(series, times) {
   }
   return out;
 }
+
+// An estimate further in time than this from every ground-truth sample is not compared (the
+// ground truth is 200 Hz: its nearest sample is normally within 2.5 ms).
+export const POSE_MATCH_MAX_GAP_NS = 50e6;
+
+// Angle in [-pi, pi).
+export function wrapAngle(a) {
+  const w = (a + Math.PI) % (2 * Math.PI);
+  return (w < 0 ? w + 2 * Math.PI : w) - Math.PI;
+}
+
+// Error of pose estimates against the ground truth, both {ns, x, y, yaw} of columns (header
+// stamps in ns, m, rad): each estimate is compared with the ground-truth sample nearest to it
+// in stamp. Returns columns aligned with the estimates: xy (x-y distance, m), yaw (estimate
+// minus truth, wrapped, rad) and truth (index of the matched sample), null where no ground
+// truth lies within maxGapNs; and the number matched.
+export function poseErrors(truth, estimate, maxGapNs = POSE_MATCH_MAX_GAP_NS) {
+  const n = estimate.ns.length;
+  const out = { xy: new Array(n).fill(null), yaw: new Array(n).fill(null), truth: new Array(n).fill(null), matched: 0 };
+  let order = null;  // truth indices by stamp, only when the stamps are not in order already
+  for (let i = 1; i < truth.ns.length; ++i) {
+    if (truth.ns[i] < truth.ns[i - 1]) {
+      order = Array.from(truth.ns, (_, k) => k).sort((a, b) => truth.ns[a] - truth.ns[b]);
+      break;
+    }
+  }
+  const stamps = order ? order.map((k) => truth.ns[k]) : truth.ns;
+  for (let k = 0; k < n; ++k) {
+    const s = estimate.ns[k];
+    const i = lastAtOrBefore(stamps, s);
+    let best = -1;
+    if (i >= 0) best = i;
+    if (i + 1 < stamps.length && (best < 0 || stamps[i + 1] - s < s - stamps[best])) best = i + 1;
+    if (best < 0 || Math.abs(stamps[best] - s) > maxGapNs) continue;
+    const j = order ? order[best] : best;
+    out.xy[k] = Math.hypot(estimate.x[k] - truth.x[j], estimate.y[k] - truth.y[j]);
+    out.yaw[k] = wrapAngle(estimate.yaw[k] - truth.yaw[j]);
+    out.truth[k] = j;
+    ++out.matched;
+  }
+  return out;
+}
+
+// Mean, maximum and last of the non-null values; NaN when there are none.
+export function summary(values) {
+  let n = 0, sum = 0, max = -Infinity, last = NaN;
+  for (const v of values) {
+    if (v == null || Number.isNaN(v)) continue;
+    ++n;
+    sum += v;
+    if (v > max) max = v;
+    last = v;
+  }
+  return n ? { n, mean: sum / n, max, last } : { n, mean: NaN, max: NaN, last: NaN };
+}

@@ -13,12 +13,14 @@ import { HealthPanel } from "./panels/health.js";
 import { ImuPanel } from "./panels/imu.js";
 import { JointsPanel } from "./panels/joints.js";
 import { MapPanel } from "./panels/map.js";
+import { PosePanel } from "./panels/pose.js";
+import { ProvisionPanel } from "./panels/provision.js";
 import { SummaryPanel } from "./panels/summary.js";
 import { TopologyPanel } from "./panels/topology.js";
 import { fmt, timeAxis } from "./ui.js";
 import "./style.css";
 
-const PANELS = [SummaryPanel, MapPanel, GaitPanel, CpgPanel, JointsPanel, ImuPanel, TopologyPanel, HealthPanel];
+const PANELS = [SummaryPanel, MapPanel, PosePanel, ProvisionPanel, GaitPanel, CpgPanel, JointsPanel, ImuPanel, TopologyPanel, HealthPanel];
 const slider = document.getElementById("cursor");
 const cursorLabel = document.getElementById("cursor-label");
 const status = document.getElementById("status");

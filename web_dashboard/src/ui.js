@@ -59,8 +59,10 @@ export class Panel {
 export const timeAxis = { label: "t (s)", range: null };
 
 // A uPlot chart of series over time (s). `data` = [xs, ys...]. Clicking sets the shared cursor.
+// `right` ({label, range, splits, values, size}) adds an axis on the right for the series with
+// scale "r" (a second unit, or named levels such as a gait hint).
 export class TimeChart {
-  constructor(container, { series, data, yLabel, onPick, height = 200 }) {
+  constructor(container, { series, data, yLabel, onPick, height = 200, right = null }) {
     this.cursor = null;
     const cursorLine = {
       hooks: {
@@ -88,9 +90,16 @@ export class TimeChart {
         height,
         plugins: [cursorLine],
         cursor: { drag: { x: false, y: false } },
-        scales: { x: { time: false, ...(timeAxis.range ? { range: timeAxis.range } : {}) } },
-        axes: [{ label: timeAxis.label }, { label: yLabel, size: 60 }],
-        series: [{ label: timeAxis.label, value: (u, v) => fmt(v, 3) }, ...series.map((s, i) => ({ stroke: PALETTE[i % PALETTE.length], width: 1.5, spanGaps: true, ...s, value: (u, v) => fmt(v, 3) }))],
+        scales: {
+          x: { time: false, ...(timeAxis.range ? { range: timeAxis.range } : {}) },
+          ...(right ? { r: right.range ? { range: right.range } : {} } : {}),
+        },
+        axes: [
+          { label: timeAxis.label },
+          { label: yLabel, size: 60 },
+          ...(right ? [{ scale: "r", side: 1, label: right.label, size: right.size ?? 60, grid: { show: false }, ...(right.splits ? { splits: right.splits } : {}), ...(right.values ? { values: right.values } : {}) }] : []),
+        ],
+        series: [{ label: timeAxis.label, value: (u, v) => fmt(v, 3) }, ...series.map((s, i) => ({ stroke: PALETTE[i % PALETTE.length], width: 1.5, spanGaps: true, value: (u, v) => fmt(v, 3), ...s }))],
       },
       data,
       container,
