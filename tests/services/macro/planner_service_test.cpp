@@ -418,18 +418,42 @@ TEST(PlannerService, AddsLrfSweepsToTheMapCountsAFallAndItsMapAndPathAreRecorded
   goal_pub.publish(g);
   ASSERT_TRUE(eventually([&] { return watch.path_count() >= 1; }, 10000ms)) << service.output();
 
-  // A sweep of flat ground beyond the map's east edge (x 4.2..5 m, base_link = map here).
+  // A sweep of ground beyond the map's east edge (x 4.2..5 m in map, base_link 0.4 m behind): flat,
+  // but for a 19 deg ramp along its north edge (0.07 m of rise across a 0.2 m cell: a slope, no
+  // step) and a 0.1 m step inside the cell x 4.2..4.4, y -0.4..-0.2 of base_link.
+  const auto ground = [](double x, double y) {
+    if (y >= 0.4) return -0.2 + 0.35 * (x - 3.8);
+    if (x >= 4.2 && x < 4.4 && y >= -0.4 && y < -0.2 && x >= 4.3) return -0.1;
+    return -0.2;  // the pose is 0.2 m above the ground
+  };
   v1::LaserSweep sweep;
   sweep.mutable_header()->set_frame_id("base_link");
-  for (double x = 3.8; x <= 4.6; x += 0.04)
-    for (double y = -0.5; y <= 0.5; y += 0.04) {
+  for (double x = 3.81; x <= 4.6; x += 0.04)
+    for (double y = -0.49; y <= 0.5; y += 0.04) {
       sweep.add_points(static_cast<float>(x));
       sweep.add_points(static_cast<float>(y));
-      sweep.add_points(-0.2f);  // the pose is 0.2 m above the ground
+      sweep.add_points(static_cast<float>(ground(x, y)));
     }
   sweep_pub.publish(sweep);
   ASSERT_TRUE(eventually([&] { return !watch.maps().empty() && watch.maps().back().vertices_size() > kN * kN; }, 5000ms))
       << service.output();
+  int ramp_cells = 0, step_cells = 0;
+  const v1::CognitiveMap swept = watch.maps().back();
+  for (const auto& v : swept.vertices()) {
+    if (v.id() < 0x80000000u) continue;  // the node file's
+    const double x = v.position().x() - start.pose().position().x(), y = v.position().y();
+    if (y >= 0.4) {
+      ++ramp_cells;
+      EXPECT_EQ(v.label(), v1::SURFACE_LABEL_SAFE_GROUND) << "ramp cell at base_link (" << x << ", " << y << ")";
+    } else if (x >= 4.2 && x < 4.4 && y >= -0.4 && y < -0.2) {
+      ++step_cells;
+      EXPECT_EQ(v.label(), v1::SURFACE_LABEL_OBSTACLE) << "step cell at base_link (" << x << ", " << y << ")";
+    } else {
+      EXPECT_EQ(v.label(), v1::SURFACE_LABEL_SAFE_GROUND) << "flat cell at base_link (" << x << ", " << y << ")";
+    }
+  }
+  EXPECT_GE(ramp_cells, 3);
+  EXPECT_EQ(step_cells, 1);
   // A goal on the swept ground is reachable.
   auto far = goal(4.5, 0.0);
   goal_pub.publish(far);

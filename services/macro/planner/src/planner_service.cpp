@@ -545,16 +545,23 @@ class PlannerService : public node::Node {
     }
   }
 
-  // An assembled LRF sweep (base_link) into map nodes: one per lrf_cell x-y cell that no other
-  // node is already closer than half a cell to, at the cell's highest point; a cell whose points
-  // span more than max_step in height is labelled obstacle.
+  // An assembled LRF sweep (base_link) into map nodes: one per lrf_cell x-y cell, at the cell's
+  // highest point, unless it is level and another node is closer than half a cell; a cell whose points
+  // leave a plane fitted to them by more than max_step in height is labelled obstacle. The plane
+  // takes up the ground's slope within the cell (judged by the map's max_slope between nodes) and
+  // a tilt error of the pose, so that neither reads as a step.
   void on_sweep(const v1::LaserSweep& m) {
     require_frame("LRF sweep", m.header().frame_id(), kBaseFrame);
     if (!pose_ || m.points_size() < 3) return;
     if (m.points_size() % 3 != 0)
       throw std::invalid_argument("LRF sweep: " + std::to_string(m.points_size()) + " values is not x, y, z triples");
     struct Cell {
+      Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();  // sums of the least-squares z = a + b dx + c dy
+      Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+      Eigen::Vector3d plane = Eigen::Vector3d::Zero();   // a, b, c
+      Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // the cell's corner, for conditioning
       double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();
+      double high_z = -std::numeric_limits<double>::infinity();
       Eigen::Vector2d xy = Eigen::Vector2d::Zero();
       int count = 0;
     };
@@ -562,27 +569,48 @@ class PlannerService : public node::Node {
     const auto key_of = [](long ix, long iy) {
       return static_cast<std::uint32_t>(((ix & 0x7FFF) << 16) | (iy & 0xFFFF)) | kLrfNodeIds;
     };
-    for (int i = 0; i + 2 < m.points_size(); i += 3) {
-      const Eigen::Vector3d p = *pose_ * Eigen::Vector3d(m.points(i), m.points(i + 1), m.points(i + 2));
+    const auto cell_of = [&](const Eigen::Vector3d& p) -> std::pair<std::uint32_t, Eigen::Vector2d> {
       const long ix = std::lround(std::floor(p.x() / lrf_cell_)), iy = std::lround(std::floor(p.y() / lrf_cell_));
-      Cell& c = cells[key_of(ix, iy)];
-      c.low = std::min(c.low, p.z());
-      if (p.z() > c.high) {
-        c.high = p.z();
+      return {key_of(ix, iy), Eigen::Vector2d(static_cast<double>(ix), static_cast<double>(iy)) * lrf_cell_};
+    };
+    const auto point = [&](int i) { return *pose_ * Eigen::Vector3d(m.points(i), m.points(i + 1), m.points(i + 2)); };
+    for (int i = 0; i + 2 < m.points_size(); i += 3) {
+      const Eigen::Vector3d p = point(i);
+      const auto [key, origin] = cell_of(p);
+      Cell& c = cells[key];
+      c.origin = origin;
+      const Eigen::Vector3d row(1.0, p.x() - origin.x(), p.y() - origin.y());
+      c.normal += row * row.transpose();
+      c.rhs += row * p.z();
+      if (p.z() > c.high_z) {
+        c.high_z = p.z();
         c.xy = p.head<2>();
       }
       ++c.count;
+    }
+    // Points along one scan line leave the slope across it undetermined: a small ridge keeps it 0.
+    const Eigen::Matrix3d ridge = Eigen::Vector3d(0.0, 1e-6, 1e-6).asDiagonal();
+    for (auto& [id, c] : cells) c.plane = (c.normal + c.count * ridge).ldlt().solve(c.rhs);
+    for (int i = 0; i + 2 < m.points_size(); i += 3) {
+      const Eigen::Vector3d p = point(i);
+      Cell& c = cells[cell_of(p).first];
+      const double residual = p.z() - c.plane.dot(Eigen::Vector3d(1.0, p.x() - c.origin.x(), p.y() - c.origin.y()));
+      c.low = std::min(c.low, residual);
+      c.high = std::max(c.high, residual);
     }
     int added = 0;
     for (const auto& [id, c] : cells) {
       if (c.count < 3) continue;
       const auto label = c.high - c.low > map_.embodiment().max_step ? cm::Label::kObstacle : cm::Label::kSafeGround;
       if (const auto known = map_.node(id);
-          known && known->label == label && (known->position - Eigen::Vector3d(c.xy.x(), c.xy.y(), c.high)).norm() < 0.02)
+          known && known->label == label && (known->position - Eigen::Vector3d(c.xy.x(), c.xy.y(), c.high_z)).norm() < 0.02)
         continue;
+      // A step is news even beside a known node; level ground there is not.
       const auto near = map_.nearest(c.xy);
-      if (near && near->id != id && (near->position.head<2>() - c.xy).norm() < 0.5 * lrf_cell_) continue;
-      map_.upsert({id, {c.xy.x(), c.xy.y(), c.high}, Eigen::Vector3d::UnitZ(), label});
+      if (label == cm::Label::kSafeGround && near && near->id != id &&
+          (near->position.head<2>() - c.xy).norm() < 0.5 * lrf_cell_)
+        continue;
+      map_.upsert({id, {c.xy.x(), c.xy.y(), c.high_z}, Eigen::Vector3d::UnitZ(), label});
       ++added;
     }
     if (added == 0) return;

@@ -94,6 +94,10 @@ class Attention : public node::Node {
     s.add_double("segmentation.wall_min_height", d(sg.wall_min_height), node::Range::positive(), "m", "A vertical surface this high is a wall");
     s.add_double("segmentation.obstacle_min_height", d(sg.obstacle_min_height), node::Range::at_least(0), "m", "Lower objects are ground roughness");
     s.add_double("segmentation.step_height", d(sg.step_height), node::Range::at_least(0), "m", "A walkable surface starting higher is an object top");
+    s.add_double("segmentation.local_ground_radius", d(sg.local_ground_radius), node::Range::at_least(0), "m",
+                 "An object's height is taken above the safe ground this close around it (0: the fitted ground plane)");
+    s.add_double("segmentation.edge_margin", d(sg.edge_margin), node::Range::at_least(0), "m",
+                 "An object this close to the edge of the graph is cut by the view: unknown until seen whole (0: off)");
     s.add_double("affordance.theta_non_h", d(af.theta_non_h), node::Range::closed(0, 1.5708), "rad", "Theta: steeper normals are non-homogeneous");
     s.add_double("affordance.alpha_threshold", d(af.alpha_threshold), node::Range::positive(), "m/node", "A group is attended while alpha < this (Eq. 3.26)");
     s.add_int("affordance.min_non_h_nodes", af.min_non_h_nodes, node::Range::closed(1, 100000), "", "Smallest group worth attention");
@@ -156,6 +160,8 @@ class Attention : public node::Node {
     sg.slope_limit = f("segmentation.slope_limit"), sg.slope_tolerance = f("segmentation.slope_tolerance");
     sg.wall_angle = f("segmentation.wall_angle"), sg.wall_min_height = f("segmentation.wall_min_height");
     sg.obstacle_min_height = f("segmentation.obstacle_min_height"), sg.step_height = f("segmentation.step_height");
+    sg.local_ground_radius = f("segmentation.local_ground_radius");
+    sg.edge_margin = f("segmentation.edge_margin");
     sg.up = up, sg.viewpoint = viewpoint, sg.pathway = pathway;
     auto& af = prm.affordance;
     af.theta_non_h = f("affordance.theta_non_h"), af.alpha_threshold = f("affordance.alpha_threshold");

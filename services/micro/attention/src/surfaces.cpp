@@ -66,6 +66,9 @@ void SegmentationParams::validate() const {
   require(std::isfinite(obstacle_min_height) && obstacle_min_height >= 0, "obstacle_min_height", "must be >= 0 m",
           obstacle_min_height);
   require(std::isfinite(step_height) && step_height >= 0, "step_height", "must be >= 0 m", step_height);
+  require(std::isfinite(local_ground_radius) && local_ground_radius >= 0, "local_ground_radius", "must be >= 0 m",
+          local_ground_radius);
+  require(std::isfinite(edge_margin) && edge_margin >= 0, "edge_margin", "must be >= 0 m", edge_margin);
   require(up.allFinite() && std::abs(up.norm() - 1.0f) < 1e-3f, "up", "must be a unit vector, norm", up.norm());
   require(viewpoint.allFinite(), "viewpoint", "must be finite, x", viewpoint.x());
   require(std::isfinite(pathway.x_min) && pathway.x_max > pathway.x_min, "pathway.x_max", "must be > pathway.x_min m",
@@ -89,6 +92,8 @@ SegmentationState::SegmentationState(const GngParams& gng) {
   queue.reserve(max_facets);
   parent.reserve(max_facets);
   boxes.reserve(4 * objects.capacity());
+  ground_around.reserve(objects.capacity());
+  graph_extent.reserve(objects.capacity());
 }
 
 float height_above_ground(const SegmentationState& s, const Eigen::Vector3f& p) {
@@ -433,18 +438,69 @@ SegmentationStats segment(const SegmentationParams& prm, const GngState& gng, Se
     st.objects[o].position = st.boxes[4 * o + (high ? 0 : 2)];
     st.objects[o].size = st.boxes[4 * o + (high ? 1 : 3)];
   }
-  for (DetectedObject& ob : st.objects) {
+  // The supporting ground of each object: the safe ground within local_ground_radius around its
+  // x-y box. On undulating ground the one fitted plane lies centimetres below a crest, so that a
+  // crest would be an object as tall as the ground's amplitude.
+  st.ground_around.assign(static_cast<std::size_t>(n_objects), Eigen::Vector2f::Zero());
+  if (prm.local_ground_radius > 0) {
+    const float rad = prm.local_ground_radius;
+    for (int s = 0; s < n_slots; ++s) {
+      const int r = st.node_region[s];
+      if (!gng.nodes[s].alive || r < 0 || st.regions[r].label != Label::kSafeGround || st.regions[r].object >= 0) continue;
+      const Eigen::Vector3f& h = gng.nodes[s].h;
+      for (int o = 0; o < n_objects; ++o) {
+        const Eigen::Vector3f& lo = st.objects[o].position;
+        const Eigen::Vector3f& hi = st.objects[o].size;
+        if (!lo.allFinite()) continue;
+        const float dx = std::max({lo.x() - h.x(), 0.0f, h.x() - hi.x()});
+        const float dy = std::max({lo.y() - h.y(), 0.0f, h.y() - hi.y()});
+        // The inner half of the ring is left out: the graph rounds an object's edges off into it.
+        const float d2 = dx * dx + dy * dy;
+        if (d2 < 0.25f * rad * rad || d2 > rad * rad) continue;
+        st.ground_around[o] += Eigen::Vector2f(height_above_ground(st, h), 1.0f);
+      }
+    }
+  }
+  // How far the graph reaches beside each object: nodes over its y span bound its far x, nodes
+  // over its x span its y. The nodes at the edge of the region of interest or of the field of view
+  // lag the ground that the walk brings in, and an object cut there has no true size yet.
+  st.graph_extent.assign(static_cast<std::size_t>(n_objects), Eigen::Vector3f(-kInf, kInf, -kInf));
+  if (prm.edge_margin > 0) {
+    for (int s = 0; s < n_slots; ++s) {
+      if (!gng.nodes[s].alive) continue;
+      const Eigen::Vector3f& h = gng.nodes[s].h;
+      for (int o = 0; o < n_objects; ++o) {
+        const Eigen::Vector3f& lo = st.objects[o].position;
+        const Eigen::Vector3f& hi = st.objects[o].size;
+        if (!lo.allFinite()) continue;
+        Eigen::Vector3f& e = st.graph_extent[o];
+        if (h.y() >= lo.y() && h.y() <= hi.y()) e.x() = std::max(e.x(), h.x());
+        if (h.x() >= lo.x() && h.x() <= hi.x()) e.y() = std::min(e.y(), h.y()), e.z() = std::max(e.z(), h.y());
+      }
+    }
+  }
+  for (int o = 0; o < n_objects; ++o) {
+    DetectedObject& ob = st.objects[o];
     Eigen::Vector3f lo = ob.position, hi = ob.size;
+    const Eigen::Vector3f& e = st.graph_extent[o];
+    const bool cut = prm.edge_margin > 0 && lo.allFinite() &&
+                     (hi.x() > e.x() - prm.edge_margin || lo.y() < e.y() + prm.edge_margin || hi.y() > e.z() - prm.edge_margin);
     if (!lo.allFinite()) lo = hi = Eigen::Vector3f::Zero();
     const Eigen::Vector2f c((lo.x() + hi.x()) / 2, (lo.y() + hi.y()) / 2);
     const Eigen::Vector3f& gn = st.ground_normal;
-    const float ground_z = std::abs(gn.z()) > 1e-3f ? (st.ground_offset - gn.x() * c.x() - gn.y() * c.y()) / gn.z() : lo.z();
+    float ground_z = std::abs(gn.z()) > 1e-3f ? (st.ground_offset - gn.x() * c.x() - gn.y() * c.y()) / gn.z() : lo.z();
+    if (const Eigen::Vector2f& g = st.ground_around[o]; g.y() >= 3) {
+      const float local = g.x() / g.y();
+      ob.height -= local;
+      ground_z += local;
+    }
     lo.z() = std::min(lo.z(), ground_z);
     ob.position = 0.5f * (lo + hi);
     ob.size = hi - lo;
     const float volume = std::max(ob.size.prod(), 1e-9f);
     ob.density = static_cast<float>(ob.nodes) / volume;
     ob.label = classify_object(prm, ob.height, lo, hi);  // low objects (ground roughness) are dropped below
+    if (cut && ob.label != Label::kSafeGround) ob.label = Label::kUnknown;
   }
   for (Region& r : st.regions) {
     if (r.object >= 0) r.label = st.objects[r.object].label;

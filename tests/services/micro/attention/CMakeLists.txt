@@ -17,7 +17,7 @@ add_dependencies(attention_service_test felis_attention)
 
 # The cores on the simulated ToF head in the scenes of Th. 3.3.6 and 5.4.5 (tests may join them).
 felis_test(attention_sim_scene_test SOURCES sim_scene_test.cpp
-  LINK felis_attention_core felis_sim_runner felis_sim_scripted_motion TIMEOUT 300)
+  LINK felis_attention_core felis_sim_runner felis_sim_scripted_motion felis_locomotion_episode TIMEOUT 300)
 target_link_libraries(attention_sim_scene_test PRIVATE yaml-cpp)
 target_compile_definitions(attention_sim_scene_test PRIVATE
   FELIS_ATTENTION_CONFIG="${PROJECT_SOURCE_DIR}/orchestration/stacks/sim/attention.yaml")

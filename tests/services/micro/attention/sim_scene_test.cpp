@@ -3,6 +3,7 @@
 // Th. 5.4.5 (the ladder): what the attention service computes, in-process, frame by frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "felis/sim/runner.h"
 #include "felis/sim/scripted_motion.h"
 #include "felis/sim/worlds.h"
+#include "felis/tools/scenario_walk.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -28,10 +30,12 @@ const robot::RobotDescription& cat() {
 }
 
 // The robot standing still in `scenario`, its neck held at `neck` rad, the perception cores fed
-// every ToF frame in base_link as the attention service gets it from the ToF service.
+// every ToF frame in base_link as the attention service gets it from the ToF service. With a
+// `walk_stimulus`, the locomotion core walks it straight ahead at that S_STIM instead, and its
+// neck follows the attention's neck law (Th. 3.3.1) as the attention service commands it.
 class SceneRun {
  public:
-  SceneRun(const std::string& scenario_yaml, double neck)
+  SceneRun(const std::string& scenario_yaml, double neck, std::optional<double> walk_stimulus = std::nullopt)
       : run_(cat(), sim::parse_scenario(scenario_yaml, "sim_scene_test.yaml")),
         commands_(sim::posture_commands(cat(), "stand")),
         frame_(std::make_unique<ipc::PointCloudFrame>()) {
@@ -50,11 +54,21 @@ class SceneRun {
     params_.validate();
     state_ = std::make_unique<attention::PerceptionState>(params_);
     rungs_ = std::make_unique<attention::RungState>(params_.gng, rung_params_);
+    if (walk_stimulus) {
+      locomotion::LocomotionParams walk;
+      walk.turn_antisymmetric = true;  // the stacks' locomotion.yaml
+      walker_ = std::make_unique<tools::ScenarioDriver>(cat(), walk);
+      stimulus_ = *walk_stimulus;
+    }
   }
 
   // Advances to the next ToF frame and runs the cores on it; false at the end of the scenario.
   bool next_frame() {
     while (!run_.finished()) {
+      if (walker_) {
+        walker_->command(run_.measurements(), stimulus_, 0.0, commands_);
+        commands_[neck_joint_].position = state_->affordance.neck_target;
+      }
       run_.set_commands(commands_);
       run_.step();
       if (!run_.measurements().tof_due) continue;
@@ -71,6 +85,7 @@ class SceneRun {
   }
 
   double time() const { return run_.time(); }
+  bool fallen() const { return run_.fallen(); }
   // A world point in the base_link frame the cloud is in.
   Eigen::Vector3f in_base(const Eigen::Vector3d& world) const {
     const auto& b = run_.truth().base;
@@ -90,6 +105,8 @@ class SceneRun {
   attention::RungParams rung_params_;
   std::unique_ptr<attention::PerceptionState> state_;
   std::unique_ptr<attention::RungState> rungs_;
+  std::unique_ptr<tools::ScenarioDriver> walker_;
+  double stimulus_ = 0;
   double last_ = -1;
 };
 
@@ -184,4 +201,62 @@ TEST(AttentionSimScene, LadderRungsAreFoundWithin2cmAndDetected) {
   }
   for (std::size_t k = 0; k < found.size(); ++k)
     EXPECT_TRUE(found[k]) << scene.world().rungs[k].name << " not detected in " << frames << " frames";
+}
+
+// The main job's rough ground (simulation/scenarios/default.yaml: 3 cm, 1.2 m wavelength) with
+// nothing on it, seen standing from poses along its route: the ground's undulation is no obstacle.
+TEST(AttentionSimScene, RoughGroundAloneIsReportedAsNoObstacle) {
+  struct Pose { double x, y, yaw_deg; };
+  int spurious = 0, frames = 0;
+  for (const std::uint32_t seed : {42u, 101u})
+  for (const Pose& at : {Pose{0, 0, 0}, Pose{1.0, -0.5, -30}, Pose{2.0, -1.5, 0}, Pose{3.5, -1.8, 10}, Pose{5.0, -1.5, 30}}) {
+    const std::string yaml = "seed: " + std::to_string(seed) +
+                             "\nduration: 5\nworld: {kind: rough, amplitude: 0.03, size: 16, center_x: 5, wavelength: 1.2, "
+                             "flat_radius: 0.6}\nstart: {x: " + std::to_string(at.x) + ", y: " + std::to_string(at.y) +
+                             ", yaw_deg: " + std::to_string(at.yaw_deg) + "}\n";
+    SceneRun scene(yaml, 0.0);
+    std::vector<std::uint32_t> ids;
+    while (scene.next_frame()) {
+      ++frames;
+      for (const auto& o : scene.perception().affordance.obstacles) {
+        if (!o.seen || std::find(ids.begin(), ids.end(), o.id) != ids.end()) continue;
+        ids.push_back(o.id);
+        std::printf("seed %u at (%.1f, %.1f, %.0f): t %.2f track %u at (%.2f, %.2f, %.2f) size %.2f x %.2f x %.2f height %.3f\n",
+                    seed, at.x, at.y, at.yaw_deg, scene.time(), o.id, o.position.x(), o.position.y(), o.position.z(),
+                    o.size.x(), o.size.y(), o.size.z(), o.height);
+      }
+    }
+    spurious += static_cast<int>(ids.size());
+  }
+  std::printf("%d obstacle tracks on bare rough ground in %d frames\n", spurious, frames);
+  EXPECT_EQ(spurious, 0);
+}
+
+// The same ground walked over at S_STIM 1 (the main job's cruise) for 20 s, the head bobbing with
+// the gait and the neck following the attention: no obstacle once the graph has grown (2 s, as
+// above; while it grows from nothing, 2 tracks in the three walks were measured).
+TEST(AttentionSimScene, RoughGroundWalkedOverIsReportedAsNoObstacle) {
+  int spurious = 0, growing = 0, frames = 0;
+  for (const std::uint32_t seed : {42u, 101u, 102u}) {
+    const std::string yaml = "seed: " + std::to_string(seed) +
+                             "\nduration: 20\nworld: {kind: rough, amplitude: 0.03, size: 16, center_x: 5, wavelength: 1.2, "
+                             "flat_radius: 0.6}\n";
+    SceneRun scene(yaml, 0.0, 1.0);
+    std::vector<std::uint32_t> ids;
+    while (scene.next_frame() && !scene.fallen()) {
+      ++frames;
+      for (const auto& o : scene.perception().affordance.obstacles) {
+        if (!o.seen || std::find(ids.begin(), ids.end(), o.id) != ids.end()) continue;
+        ids.push_back(o.id);
+        (scene.time() < 2.0 ? growing : spurious) += 1;
+        std::printf("seed %u: t %.2f track %u at (%.2f, %.2f, %.2f) size %.2f x %.2f x %.2f height %.3f\n", seed,
+                    scene.time(), o.id, o.position.x(), o.position.y(), o.position.z(), o.size.x(), o.size.y(),
+                    o.size.z(), o.height);
+      }
+    }
+    EXPECT_FALSE(scene.fallen()) << "seed " << seed;
+  }
+  std::printf("%d obstacle tracks on bare rough ground walked over in %d frames (%d more while the graph grew)\n",
+              spurious, frames, growing);
+  EXPECT_EQ(spurious, 0);
 }

@@ -40,6 +40,13 @@ struct SegmentationParams {
   float wall_min_height = 0.5f;    // m: a vertical surface reaching this high above ground is a wall
   float obstacle_min_height = 0.03f;  // m: lower objects are ground roughness (safe ground)
   float step_height = 0.03f;       // m: a walkable surface starting higher than this is an object top
+  // m: an object's height is taken above the safe ground within this of its x-y box (the ground
+  // that supports it), not above the one plane fitted to all the ground; 0: that plane.
+  float local_ground_radius = 0.3f;
+  // m: an object within this of the edge of the graph (its farthest node along x over the
+  // object's y span, its outermost along y over its x span) is cut by the edge of the view and
+  // labelled unknown until it is seen whole; 0: objects at the edge count.
+  float edge_margin = 0.1f;
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ();         // gravity-aligned vertical, cloud frame
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();   // m, sensor position: normals face it
   Pathway pathway;
@@ -97,6 +104,8 @@ struct SegmentationState {
   // Scratch, preallocated.
   std::vector<std::int32_t> incidence_offset, incidence, queue, parent;
   std::vector<Eigen::Vector3f> boxes;
+  std::vector<Eigen::Vector2f> ground_around;  // per object: summed height and count of the safe ground around it
+  std::vector<Eigen::Vector3f> graph_extent;   // per object: farthest x, lowest and highest y of the graph beside it
   std::size_t max_facets = 0;
 };
 
