@@ -8,6 +8,11 @@ map_source: height_field_file
 map_file: default_map.txt
 embodiment:
   max_slope: 25.0   # deg
-# Attention reports the rough ground itself as obstacles now and then (3-9 cm tracks for a few
-# frames on the 3 cm field); a track it stops reporting leaves the map after 3 s.
+# A track attention stops reporting (the sudden cuboid once passed, a track while its graph
+# grows) leaves the map after 3 s.
 obstacle_forget_time: 3.0
+# The assembled LRF sweeps are not used: walking, they put false steps of 6-18 cm into the cells
+# straight ahead at 1.5-5 m (the base's motion over a 2 s sweep is not compensated) and the legs
+# into the cells under the body, so that the path was blocked after every sweep (main job, seed 42:
+# 66 of 82 replans, 43 of them without a path).
+lrf_sweeps: false
