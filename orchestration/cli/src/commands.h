@@ -56,6 +56,7 @@ struct LaunchCommandOptions {
   std::filesystem::path stack_file;
   std::filesystem::path run_dir = "runs/latest";
   std::optional<double> duration_s;
+  std::vector<std::string> params;  // "service:key=value": `--param key=value` appended to its args
 };
 // `build_dir` expands ${build_dir} in stack files.
 int launch(const LaunchCommandOptions& o, const std::filesystem::path& build_dir);
@@ -87,6 +88,7 @@ struct SimRunOptions {
   std::optional<double> speed_stimulus;
   std::filesystem::path locomotion_params;  // parameter file of the locomotion core; empty: defaults
   std::filesystem::path behavior_params;    // path follower parameter file (navigate); empty: defaults
+  std::string pose = "truth";               // navigate: truth | odometry (tools/navigation_episode)
   std::optional<std::uint64_t> seed;   // overrides the scenario's
   std::optional<double> duration_s;    // overrides the scenario's
   bool json = false;                   // one JSON document (felis.v1.ScenarioResult) on stdout

@@ -19,6 +19,7 @@ int launch(const LaunchCommandOptions& o, const std::filesystem::path& build_dir
   try {
     stack = launch::load_stack(o.stack_file, {build_dir, std::filesystem::absolute(o.run_dir)});
     for (const auto& s : stack.services) launch::resolve_executable(stack, s);
+    launch::override_params(stack, o.params);
   } catch (const launch::StackError& e) {
     std::cerr << "felis: launch: " << e.what() << "\n";
     return kExitUsage;

@@ -70,6 +70,9 @@ int main(int argc, char** argv) {
   launch->add_option("--run-dir", launch_o.run_dir, "Directory for the run's outputs (${run_dir})")->capture_default_str();
   launch->add_option("-d,--duration", launch_o.duration_s, "Stop after this many seconds (default: at Ctrl-C)")
       ->check(CLI::PositiveNumber);
+  launch->add_option("--param", launch_o.params,
+                     "SERVICE:KEY=VALUE, repeatable: a parameter of one service of the stack over its config file, "
+                     "e.g. --param sim:seed=301");
   launch->callback([&] { rc = cli::launch(launch_o, build_dir()); });
 
   cli::DeployCommandOptions deploy_o;
@@ -117,7 +120,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   sim_run->add_option("--motion", sim_o.motion,
                       "stand (hold the posture), trot (open loop), locomotion (the CPG + reflex controller) or "
-                      "navigate (planner + path follower + locomotion to the scenario's goal, ground-truth pose)")
+                      "navigate (planner + path follower + locomotion to the scenario's goal, on --pose)")
       ->capture_default_str()
       ->check(CLI::IsMember({"stand", "trot", "locomotion", "navigate"}));
   sim_run->add_option("--speed", sim_o.speed_stimulus,
@@ -130,7 +133,12 @@ int main(int argc, char** argv) {
   sim_run->add_option("--behavior-params", sim_o.behavior_params,
                       "Path follower parameter file (orchestration/stacks/sim/behavior.yaml) for --motion navigate")
       ->check(CLI::ExistingFile);
-  sim_run->add_option("--seed", sim_o.seed, "Seed instead of the scenario's");
+  sim_run->add_option("--pose", sim_o.pose,
+                      "Pose of --motion navigate: truth (the plant's) or odometry (the leg-inertial odometry core on "
+                      "the simulated device readings, the localization service's odometry)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"truth", "odometry"}));
+  sim_run->add_option("--seed", sim_o.seed, "Seed instead of the scenario's (every random stream, and the rough ground unless the world gives its own seed)");
   sim_run->add_option("--duration", sim_o.duration_s, "Simulated seconds instead of the scenario's")
       ->check(CLI::Range(0.01, 3600.0));
   sim_run->add_flag("--json", sim_o.json, "Print the outcome as one JSON document (felis.v1.ScenarioResult)");

@@ -62,7 +62,7 @@ int sim_run(const SimRunOptions& o) {
     std::cerr << "felis sim run: " << e.what() << "\n";
     return kExitUsage;
   }
-  if (o.seed) scenario.seed = *o.seed;
+  if (o.seed) sim::reseed(scenario, *o.seed);
   if (o.duration_s) scenario.duration = *o.duration_s;
   const robot::RobotDescription robot = robot::load_default_robot_description();
   sim::RunnerParams params;
@@ -88,6 +88,7 @@ int sim_run(const SimRunOptions& o) {
     if (o.motion == "navigate") {
       tools::NavigationParams nav;
       if (!o.behavior_params.empty()) nav.follower = behavior::load_path_follower_params(o.behavior_params);
+      if (o.pose == "odometry") nav.pose = tools::NavigationPose::kLegOdometry;
       navigation.emplace(robot, scenario, locomotion_params, nav);
       controller = &navigation->locomotion();
       if (!o.json) {
@@ -161,6 +162,10 @@ int sim_run(const SimRunOptions& o) {
     metric("planned_length_m", std::to_string(r.planned_length));
     metric("follow_status", std::string(behavior::to_string(r.status)));
     metric("arrived_at_s", std::to_string(r.arrived_at));
+    if (o.pose == "odometry") {
+      metric("pose_error_m", std::to_string(r.pose_error));
+      metric("max_pose_error_m", std::to_string(r.max_pose_error));
+    }
   }
   auto* strides = result.add_metrics();
   strides->set_key("strides");

@@ -225,4 +225,22 @@ fs::path resolve_executable(const Stack& stack, const ServiceSpec& s) {
                    "' not found in search_paths or PATH");
 }
 
+void override_params(Stack& stack, const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) {
+    const auto colon = o.find(':'), equals = o.find('=');
+    if (colon == std::string::npos || colon == 0 || equals == std::string::npos || equals < colon + 2)
+      throw StackError("--param " + o + ": expected SERVICE:KEY=VALUE");
+    const std::string name = o.substr(0, colon);
+    const auto it = std::find_if(stack.services.begin(), stack.services.end(),
+                                 [&](const ServiceSpec& s) { return s.name == name; });
+    if (it == stack.services.end()) {
+      std::string known;
+      for (const auto& s : stack.services) known += (known.empty() ? "" : ", ") + s.name;
+      throw StackError("--param " + o + ": no service '" + name + "' in the stack (" + known + ")");
+    }
+    it->args.push_back("--param");
+    it->args.push_back(o.substr(colon + 1));
+  }
+}
+
 }  // namespace felis::launch

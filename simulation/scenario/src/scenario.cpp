@@ -400,7 +400,8 @@ WorldSpec Parser::world(const Map& m, std::uint64_t scenario_seed) const {
       break;
     case WorldKind::kRough: {
       RoughTerrainParams& r = w.rough;
-      r.seed = m.has("seed") ? m.unsigned_integer("seed") : scenario_seed;
+      w.rough_seed_given = m.has("seed");
+      r.seed = w.rough_seed_given ? m.unsigned_integer("seed") : scenario_seed;
       r.amplitude = m.number_or("amplitude", Range::closed(0, 0.5), r.amplitude);
       r.size = m.number_or("size", Range::closed(1, 200), r.size);
       r.resolution = m.number_or("resolution", Range::closed(0.01, 0.5), r.resolution);
@@ -753,6 +754,11 @@ ScenarioOutcome evaluate(const Scenario& s, const World& w, const std::vector<Ba
   }
   o.success = o.failures.empty();
   return o;
+}
+
+void reseed(Scenario& scenario, std::uint64_t seed) {
+  scenario.seed = seed;
+  if (scenario.world.kind == WorldKind::kRough && !scenario.world.rough_seed_given) scenario.world.rough.seed = seed;
 }
 
 }  // namespace felis::sim

@@ -42,6 +42,8 @@ class SimulationNode : public node::Node {
   static node::ParamSchema parameters(std::string name) {
     node::ParamSchema s(std::move(name));
     s.add_string("scenario", std::string(FELIS_SCENARIO_DIR) + "/default.yaml", "Scenario file (simulation/scenarios/*.yaml)");
+    s.add_int("seed", -1, node::Range::closed(-1, 4294967295.0), "",
+              "Seed of the plant and sensor noise and the seeded world instead of the scenario's (-1: the scenario's)");
     s.add_string("robot_description", "", "Robot description file; empty: the default felis_cat.yaml");
     s.add_string("mode", "lockstep",
                  "headless: as fast as possible; lockstep: each period waits for the goals of the lock-step "
@@ -78,7 +80,8 @@ class SimulationNode : public node::Node {
     try {
       const std::string path = p.get_string("robot_description");
       robot_ = path.empty() ? robot::load_default_robot_description() : robot::load_robot_description(path);
-      const sim::Scenario scenario = sim::load_scenario(p.get_string("scenario"));
+      sim::Scenario scenario = sim::load_scenario(p.get_string("scenario"));
+      if (p.get_int("seed") >= 0) sim::reseed(scenario, static_cast<std::uint64_t>(p.get_int("seed")));
       sim::RunnerParams rp;
       rp.tof_rate = p.get_double("tof_rate");
       rp.lrf = p.get_bool("lrf");

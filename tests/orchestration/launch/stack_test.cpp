@@ -56,6 +56,32 @@ TEST(StackFile, VariablesExpandInStrings) {
   EXPECT_EQ(s.name, "vars");
 }
 
+// `felis launch --param sim:seed=301`: the service's args end with the override, after the stack
+// file's own --param (so that it wins); a bad entry or an unknown service is refused by name.
+TEST(StackFile, ParamOverridesGoToTheirServiceAfterItsOwnArgs) {
+  const auto f = write("override.yaml", R"(services:
+  - {name: sim, executable: /bin/true, args: [--param, "scenario=a.yaml"]}
+  - {name: planner, executable: /bin/true}
+)");
+  auto s = load_stack(f, {"/b", "/r"});
+  override_params(s, {"sim:seed=301", "planner:map_file=/r/map.txt", "sim:scenario=b.yaml"});
+  EXPECT_EQ(s.services[0].args, (std::vector<std::string>{"--param", "scenario=a.yaml", "--param", "seed=301", "--param",
+                                                          "scenario=b.yaml"}));
+  EXPECT_EQ(s.services[1].args, (std::vector<std::string>{"--param", "map_file=/r/map.txt"}));
+  const auto refused = [&](const std::string& o) {
+    try {
+      override_params(s, {o});
+    } catch (const StackError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refused("nosuch:seed=1"), "--param nosuch:seed=1: no service 'nosuch' in the stack (sim, planner)");
+  EXPECT_EQ(refused("sim-seed=1"), "--param sim-seed=1: expected SERVICE:KEY=VALUE");
+  EXPECT_EQ(refused("sim:=1"), "--param sim:=1: expected SERVICE:KEY=VALUE");
+  EXPECT_EQ(refused(":seed=1"), "--param :seed=1: expected SERVICE:KEY=VALUE");
+}
+
 TEST(StackFile, BadFilesAreRefusedWithFileLineAndKey) {
   EXPECT_EQ(error_of(write("a.yaml", "services:\n  - {name: a, executable: /bin/true, restrat: {}}\n")),
             write("a.yaml", "services:\n  - {name: a, executable: /bin/true, restrat: {}}\n").string() +

@@ -364,5 +364,25 @@ TEST(ScenarioErrors, WalkingProvisionWithABadRangeOrKeyNamesItsLine) {
             std::string::npos);
 }
 
+
+// `--seed` / felis_sim's `seed`: the scenario as if its file said that seed; rough ground without a
+// seed of its own is regrown from it, one with its own seed stays.
+TEST(ScenarioParse, ReseedChangesTheRoughGroundUnlessTheWorldGivesItsSeed) {
+  const std::string inherited = "seed: 42\nduration: 1\nworld: {kind: rough, amplitude: 0.03}\n";
+  Scenario s = parse_scenario(inherited, "t.yaml");
+  EXPECT_EQ(s.world.rough.seed, 42u);
+  reseed(s, 301);
+  EXPECT_EQ(s.seed, 301u);
+  EXPECT_EQ(s.world.rough.seed, 301u);
+  const World a = build_world(s), b = build_world(parse_scenario("seed: 301\nduration: 1\nworld: {kind: rough, amplitude: 0.03}\n", "t.yaml"));
+  EXPECT_EQ(a.ground.height(1.3, -0.7), b.ground.height(1.3, -0.7));
+  const World was = build_world(parse_scenario(inherited, "t.yaml"));
+  EXPECT_NE(a.ground.height(1.3, -0.7), was.ground.height(1.3, -0.7));
+  Scenario own = parse_scenario("seed: 42\nduration: 1\nworld: {kind: rough, amplitude: 0.03, seed: 7}\n", "t.yaml");
+  reseed(own, 301);
+  EXPECT_EQ(own.seed, 301u);
+  EXPECT_EQ(own.world.rough.seed, 7u);
+}
+
 }  // namespace
 }  // namespace felis::sim

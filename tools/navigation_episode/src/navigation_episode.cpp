@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "felis/cognitive_map/cognitive_map.h"
@@ -13,9 +14,41 @@ namespace felis::tools {
 
 namespace cm = felis::cognitive_map;
 
+void fill_leg_odometry_inputs(const sim::PeriodMeasurements& m, std::vector<double>& q, std::vector<double>& qd,
+                              localization::LegOdometryInputs& in) {
+  q.resize(m.joints.size());
+  qd.resize(m.joints.size());
+  for (std::size_t j = 0; j < m.joints.size(); ++j) {
+    q[j] = m.joints[j].position;
+    qd[j] = m.joints[j].velocity;
+  }
+  in.joint_positions = q;
+  in.joint_velocities = qd;
+  in.stamp = m.t;
+  in.feet_valid = m.foot_valid;
+  for (std::size_t l = 0; l < localization::kOdometryLegs && l < m.feet.size(); ++l) {
+    in.foot_force[l] = m.feet[l].normal_force;
+    in.foot_touch[l] = m.feet[l].touch;
+  }
+  in.imu_valid = !m.imu.empty();
+  if (in.imu_valid) {
+    in.imu_angular_velocity.setZero();
+    for (const auto& s : m.imu) in.imu_angular_velocity += s.sample.angular_velocity;
+    in.imu_angular_velocity /= static_cast<double>(m.imu.size());
+    in.imu_orientation = m.imu.back().sample.orientation;
+  }
+}
+
 struct NavigationDriver::Impl {
   NavigationParams params;
   ScenarioDriver locomotion;
+  std::optional<localization::LegOdometry> odometry;
+  std::optional<localization::LegOdometryState> odometry_state;
+  localization::LegOdometryInputs odometry_in;
+  std::vector<double> q, qd;
+  Eigen::Isometry2d start_pose = Eigen::Isometry2d::Identity();  // map -> odom
+  double scenario_yaw = 0;
+  behavior::Pose2 odometry_pose;
   std::vector<sim::JointCommand> stand;
   cm::CognitiveMap map;
   planner::PlanningGraph graph;
@@ -40,6 +73,13 @@ struct NavigationDriver::Impl {
     goal = {scenario.goal->x, scenario.goal->y};
     goal_tolerance = scenario.goal->tolerance;
     const Eigen::Vector2d start(scenario.start.x, scenario.start.y);
+    if (p.pose == NavigationPose::kLegOdometry) {
+      odometry.emplace(localization::make_leg_odometry(robot, p.odometry));
+      odometry_state.emplace(localization::make_leg_odometry_state(*odometry));
+      start_pose = Eigen::Translation2d(start) * Eigen::Rotation2Dd(scenario.start.yaw);
+      scenario_yaw = scenario.start.yaw;
+      odometry_pose = behavior::Pose2{start.x(), start.y(), scenario.start.yaw};
+    }
     WorldMapWindow window;
     window.spacing = p.map_spacing;
     window.x_min = std::min(start.x(), goal.x()) - p.map_margin;
@@ -104,8 +144,18 @@ struct NavigationDriver::Impl {
     return reported;
   }
 
+  // Every control period, as the localization service steps it on each joint state.
+  void step_odometry(const sim::PeriodMeasurements& m) {
+    fill_leg_odometry_inputs(m, q, qd, odometry_in);
+    const localization::OdometryEstimate& e = localization::step_leg_odometry(*odometry, *odometry_state, odometry_in);
+    const Eigen::Matrix3d r = e.orientation.toRotationMatrix();
+    const Eigen::Vector2d p = start_pose * Eigen::Vector2d(e.position.head<2>());
+    odometry_pose = behavior::Pose2{p.x(), p.y(), scenario_yaw + std::atan2(r(1, 0), r(0, 0))};
+  }
+
   void command(const sim::Runner& run, std::vector<sim::JointCommand>& commands) {
     const double t = run.time();
+    if (odometry) step_odometry(run.measurements());
     if (t + 1e-9 >= next_provision) {
       next_provision = t + params.provision_period;
       const sim::PlantState& truth = run.truth();
@@ -113,6 +163,11 @@ struct NavigationDriver::Impl {
       behavior::PathFollowerInputs in;
       in.time = t;
       in.pose = {truth.base.position.x(), truth.base.position.y(), std::atan2(r(1, 0), r(0, 0))};
+      if (odometry) {
+        report.pose_error = std::hypot(odometry_pose.x - in.pose.x, odometry_pose.y - in.pose.y);
+        report.max_pose_error = std::max(report.max_pose_error, report.pose_error);
+        in.pose = odometry_pose;
+      }
       in.pose_time = t;
       report_obstacles(t, {in.pose.x, in.pose.y});
       last = behavior::step_path_follower(params.follower, follower, in);

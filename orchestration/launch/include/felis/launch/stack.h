@@ -90,4 +90,8 @@ Stack load_stack(const std::filesystem::path& file, const StackVariables& vars);
 // bare names in search_paths then PATH. Throws StackError naming the service when not found.
 std::filesystem::path resolve_executable(const Stack& stack, const ServiceSpec& service);
 
+// "service:key=value" each: `--param key=value` appended to that service's args (after the stack
+// file's own, so that it wins). Throws StackError naming the bad entry (syntax, unknown service).
+void override_params(Stack& stack, const std::vector<std::string>& overrides);
+
 }  // namespace felis::launch

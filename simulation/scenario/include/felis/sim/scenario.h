@@ -100,6 +100,7 @@ struct WorldSpec {
   RoughTerrainParams rough;       // kRough
   PlanningTerrainParams planning; // kPlanning
   LadderParams ladder;            // kLadder
+  bool rough_seed_given = false;  // world.seed set; otherwise the rough ground takes the scenario's
   double mu_static = 0.9;
   double mu_dynamic = 0.7;
   std::vector<BoxPlacement> boxes;  // world.boxes (obstacle_appears events are in events)
@@ -188,6 +189,9 @@ struct Scenario {
 // Throws ScenarioError (also "<file>:0: (file): cannot open" and YAML syntax errors).
 Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const std::string& yaml, const std::string& file_name);
+// The scenario run on another seed, as if its file said `seed: <seed>`: every random stream, and
+// the rough ground unless the world gives its own seed.
+void reseed(Scenario& scenario, std::uint64_t seed);
 
 // The World of a scenario: the ground of world.kind with friction, world.boxes, and one timed
 // box per obstacle_appears event. Deterministic.

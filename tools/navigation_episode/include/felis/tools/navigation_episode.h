@@ -1,8 +1,10 @@
 // A scenario with a goal run in-process with the cores of the full stack that steer the robot: the
 // macro planner (cognitive map of the scenario's terrain at t = 0, the neural planner of Th. 4.2),
 // the meso path follower (services/meso/behavior) and the micro locomotion core, as `felis sim
-// run --motion navigate` runs it. The pose is the plant's ground truth (the localization service
-// stands between them in the stack). A sudden obstacle is reported to the planner
+// run --motion navigate` runs it. The pose is the plant's ground truth, or the leg-inertial
+// odometry core's estimate fed the runner's device readings (services/meso/localization, the
+// odometry half of the localization service that stands between them in the stack; the map frame
+// is the odometry frame at the start pose). A sudden obstacle is reported to the planner
 // `obstacle_report_delay` after it appears, with its true footprint: the stand-in for the
 // attention service's report (2-7 frames at 15 Hz in the stack).
 //
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "felis/behavior/path_follower.h"
+#include "felis/localization/leg_odometry.h"
 #include "felis/locomotion/controller.h"
 #include "felis/sim/runner.h"
 #include "felis/tools/scenario_walk.h"
@@ -23,8 +26,12 @@
 
 namespace felis::tools {
 
+enum class NavigationPose { kGroundTruth, kLegOdometry };
+
 struct NavigationParams {
   behavior::PathFollowerParams follower;
+  NavigationPose pose = NavigationPose::kGroundTruth;
+  localization::LegOdometryParams odometry;  // with NavigationPose::kLegOdometry
   double provision_period = 0.05;  // s, the walking provision's rate in the stack (20 Hz)
   double max_turning_rate = 0.5;   // rad/s at locomotion direction 1 (the locomotion service's)
   double map_margin = 3.0;         // m around start and goal sampled into the map
@@ -41,7 +48,15 @@ struct NavigationReport {
   std::vector<Eigen::Vector2d> path;    // the last plan's waypoints
   behavior::FollowStatus status = behavior::FollowStatus::kNoPath;
   double arrived_at = -1;               // s, first arrival
+  double pose_error = 0;                // m, x-y, the follower's pose against the ground truth, last
+  double max_pose_error = 0;            // m, over the run
 };
+
+// The leg odometry's inputs from one control period's device readings (encoders, foot board,
+// IMU: the period's gyro samples averaged, the latest orientation), as the localization service
+// assembles them from its topics. `q` and `qd` hold the joint values the inputs point to.
+void fill_leg_odometry_inputs(const sim::PeriodMeasurements& m, std::vector<double>& q, std::vector<double>& qd,
+                              localization::LegOdometryInputs& in);
 
 class NavigationDriver {
  public:
