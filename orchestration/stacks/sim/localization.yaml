@@ -47,7 +47,8 @@ odometry:
   use_touch_switch: false
   weight_by_force: true
   rolling_contact: true
-  slip_tolerance: 0.002    # m per tick (0: no rejection)
+  slip_velocity: 0.05      # m/s from the inertial prediction (0: no rejection)
+  inertial_bridge_time: 0.1  # s
   heading_time_constant: 1.0  # s
   max_dt: 0.1              # s
   longitudinal_variance_per_metre: 4.0e-4  # m^2 per m

@@ -1,7 +1,8 @@
 // The leg-inertial odometry core on synthetic kinematics: joint angles solved (inverse kinematics
 // by damped least squares on the description's forward kinematics) so that the stance feet stay
-// fixed in the world while the base moves by a known amount; no stance legs; a slipping foot;
-// the heading filter; bad params.
+// fixed in the world while the base moves by a known amount; no stance legs; a slipping foot; a
+// loaded foot still swinging with one other leg in stance; every stance foot sliding at once (the
+// accelerometer's bridge); the heading filter; bad params.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -69,7 +70,8 @@ struct Tick {
   LegOdometryInputs in;
 };
 
-// Fills `in` for level, still IMU readings (identity orientation, no rotation) and four loaded feet.
+// Fills `in` for level IMU readings (identity orientation, no rotation, no acceleration) and four
+// loaded feet.
 void level_inputs(Tick& tick, double t, double force = 20.0) {
   tick.in.stamp = t;
   tick.in.joint_positions = tick.q;
@@ -78,6 +80,8 @@ void level_inputs(Tick& tick, double t, double force = 20.0) {
   tick.in.foot_touch.fill(false);
   tick.in.imu_orientation = Eigen::Quaterniond::Identity();
   tick.in.imu_angular_velocity.setZero();
+  tick.in.imu_linear_acceleration = Eigen::Vector3d(0, 0, kGravity);
+  tick.in.imu_acceleration_valid = true;
   tick.in.imu_valid = true;
   tick.in.feet_valid = true;
 }
@@ -128,6 +132,49 @@ LegOdometryParams fixed_feet() {
   LegOdometryParams p;
   p.rolling_contact = false;
   return p;
+}
+
+// The base moves along x at `speed` (m/s), level, with every foot fixed and loaded for the first
+// 20 ticks; from tick 21 on, leg l's foot sphere centre moves along x at feet[l].velocity (m/s,
+// world) under feet[l].force (N). Joint velocities are the joint angles' differences over the tick.
+struct FootPhase {
+  double velocity = 0;
+  double force = 20;
+};
+struct SlideRun {
+  std::vector<OdometryEstimate> estimates;  // ticks 0..ticks
+  std::vector<double> base_x;               // m, the true base x at each tick
+};
+SlideRun slide(const LegOdometryParams& params, double speed, const std::array<FootPhase, kOdometryLegs>& feet_after,
+               int ticks, bool accelerometer = true) {
+  const LegOdometry odo = make_leg_odometry(robot_description(), params);
+  LegOdometryState st = make_leg_odometry_state(odo);
+  Pose base;
+  Tick tick;
+  tick.q = stand();
+  tick.qd.assign(tick.q.size(), 0.0);
+  std::array<Eigen::Vector3d, kOdometryLegs> feet;
+  for (std::size_t l = 0; l < kOdometryLegs; ++l) feet[l] = foot_world(base, tick.q, l);
+  SlideRun out;
+  level_inputs(tick, 0);
+  out.estimates.push_back(step_leg_odometry(odo, st, tick.in));
+  out.base_x.push_back(0);
+  for (int k = 1; k <= ticks; ++k) {
+    const std::vector<double> q_prev = tick.q;
+    base.position.x() = speed * k * kDt;
+    for (std::size_t l = 0; l < kOdometryLegs; ++l) {
+      if (k > 20) feet[l].x() += feet_after[l].velocity * kDt;
+      solve_leg(base, tick.q, l, feet[l]);
+    }
+    for (std::size_t j = 0; j < tick.q.size(); ++j) tick.qd[j] = (tick.q[j] - q_prev[j]) / kDt;
+    level_inputs(tick, k * kDt);
+    tick.in.imu_acceleration_valid = accelerometer;
+    if (k > 20)
+      for (std::size_t l = 0; l < kOdometryLegs; ++l) tick.in.foot_force[l] = feet_after[l].force;
+    out.estimates.push_back(step_leg_odometry(odo, st, tick.in));
+    out.base_x.push_back(base.position.x());
+  }
+  return out;
 }
 
 }  // namespace
@@ -238,6 +285,56 @@ TEST(LegOdometry, ASlippingFootIsLeftOut) {
   EXPECT_NEAR(e.position.x(), 0.01, 1e-5);
 }
 
+TEST(LegOdometry, ALoadedFootStillSwingingIsLeftOutWithOneOtherLegInStance) {
+  // The slow walk's case: lf and rh in the air, rf in stance, lh dragged forward through its
+  // swing at 0.4 m/s under 20 N. Two legs: no median to outvote it, the inertial prediction does.
+  const double speed = 0.1;
+  const std::array<FootPhase, kOdometryLegs> after = {FootPhase{0, 0}, FootPhase{0, 20}, FootPhase{0.4, 20},
+                                                      FootPhase{0, 0}};
+  const SlideRun run = slide(fixed_feet(), speed, after, 60);
+  for (int k = 22; k <= 60; ++k) {
+    const OdometryEstimate& e = run.estimates[k];
+    EXPECT_EQ(e.supporting_legs, 1) << "tick " << k;
+    EXPECT_EQ(e.rejected_legs, 1) << "tick " << k;
+    EXPECT_FALSE(e.inertial) << "tick " << k;
+  }
+  EXPECT_NEAR(run.estimates.back().position.x(), run.base_x.back(), 1e-5);
+  EXPECT_NEAR(run.estimates.back().linear_velocity.x(), speed, 1e-3);
+  // Believed, the dragged foot would have pulled the estimate back by half its 16 mm drag.
+  LegOdometryParams believe = fixed_feet();
+  believe.slip_velocity = INFINITY;
+  const SlideRun believed = slide(believe, speed, after, 60);
+  EXPECT_LT(believed.estimates.back().position.x(), run.base_x.back() - 0.006);
+}
+
+TEST(LegOdometry, WhenEveryStanceFootSlidesTheAccelerometerCarriesTheEstimateForTheBridgeTime) {
+  const double speed = 0.1;
+  const std::array<FootPhase, kOdometryLegs> after = {FootPhase{0.4, 20}, FootPhase{0.4, 20}, FootPhase{0.4, 20},
+                                                      FootPhase{0.4, 20}};
+  const LegOdometryParams p = fixed_feet();
+  const int bridge_ticks = static_cast<int>(std::lround(p.inertial_bridge_time / kDt));
+  const SlideRun run = slide(p, speed, after, 21 + bridge_ticks + 20);
+  int inertial = 0;
+  for (int k = 21; k <= 20 + bridge_ticks - 1; ++k) {
+    const OdometryEstimate& e = run.estimates[k];
+    EXPECT_TRUE(e.inertial) << "tick " << k;
+    EXPECT_EQ(e.supporting_legs, 0) << "tick " << k;
+    EXPECT_NEAR(e.position.x(), run.base_x[k], 1e-5) << "tick " << k;
+    EXPECT_NEAR(e.linear_velocity.x(), speed, 1e-3) << "tick " << k;
+  }
+  for (const OdometryEstimate& e : run.estimates) inertial += e.inertial;
+  EXPECT_NEAR(inertial, bridge_ticks, 1);
+  // Then the closest leg is believed again: the feet say the base goes back at 0.3 m/s.
+  const OdometryEstimate& last = run.estimates.back();
+  EXPECT_FALSE(last.inertial);
+  EXPECT_GE(last.supporting_legs, 1);
+  EXPECT_NEAR(last.linear_velocity.x(), speed - 0.4, 1e-3);
+  // Without accelerometer readings there is no bridge: the closest leg at once.
+  const SlideRun blind = slide(p, speed, after, 40, false);
+  for (const OdometryEstimate& e : blind.estimates) EXPECT_FALSE(e.inertial);
+  EXPECT_GE(blind.estimates[25].supporting_legs, 1);
+}
+
 TEST(LegOdometry, HeadingFollowsTheGyroAndIsPulledContinuouslyTowardsTheImuYaw) {
   const LegOdometry odo = make_leg_odometry(robot_description(), {});
   LegOdometryState st = make_leg_odometry_state(odo);
@@ -298,7 +395,8 @@ TEST(LegOdometry, BadParamsAreRefusedNamingTheField) {
   };
   refused([](LegOdometryParams& p) { p.stance_force = -1; }, "stance_force");
   refused([](LegOdometryParams& p) { p.stance_force = NAN; }, "stance_force");
-  refused([](LegOdometryParams& p) { p.slip_tolerance = 0; }, "slip_tolerance");
+  refused([](LegOdometryParams& p) { p.slip_velocity = 0; }, "slip_velocity");
+  refused([](LegOdometryParams& p) { p.inertial_bridge_time = -0.1; }, "inertial_bridge_time");
   refused([](LegOdometryParams& p) { p.heading_time_constant = -0.1; }, "heading_time_constant");
   refused([](LegOdometryParams& p) { p.max_dt = INFINITY; }, "max_dt");
   refused([](LegOdometryParams& p) { p.lateral_variance_per_metre = -1e-3; }, "lateral_variance_per_metre");
@@ -306,7 +404,7 @@ TEST(LegOdometry, BadParamsAreRefusedNamingTheField) {
   refused([](LegOdometryParams& p) { p.unsupported_variance_rate = -1; }, "unsupported_variance_rate");
   LegOdometryParams limits;
   limits.heading_time_constant = INFINITY;  // gyro only
-  limits.slip_tolerance = INFINITY;         // no slip rejection
+  limits.slip_velocity = INFINITY;          // no slip rejection
   EXPECT_NO_THROW(limits.validate());
 }
 

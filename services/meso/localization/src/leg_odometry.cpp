@@ -47,12 +47,53 @@ Eigen::Vector3d median(const std::array<Eigen::Vector3d, kOdometryLegs>& steps, 
   return m;
 }
 
+// Leg l's step of the base over the tick (odom) if its foot stayed put, and the velocity of the
+// IMU's point that the leg implies (odom; from the leg Jacobian when joint velocities are given,
+// else the step over dt).
+struct LegMotion {
+  Eigen::Vector3d step, velocity;
+};
+
+LegMotion leg_motion(const LegOdometry& odometry, const LegOdometryState& state, const LegOdometryInputs& in,
+                     std::size_t l, const Eigen::Vector3d& foot, const Eigen::Matrix3d& r_prev,
+                     const Eigen::Matrix3d& r, const Eigen::Vector3d& omega, double dt) {
+  const robot::RobotDescription& robot = *odometry.robot;
+  const LegOdometry::LegChain& chain = odometry.legs[l];
+  const double radius = odometry.params.rolling_contact ? chain.radius : 0.0;
+  LegMotion m;
+  m.step = r_prev * state.foot[l] - r * foot;
+  if (radius > 0) {
+    // Rolling without slip on level ground: the sphere centre moves by r (dphi x z).
+    const Eigen::AngleAxisd turn(r * state.poses[chain.link].linear() * state.foot_link[l].transpose());
+    m.step += radius * (turn.angle() * turn.axis()).cross(Eigen::Vector3d::UnitZ());
+  }
+  const Eigen::Vector3d lever = r * omega.cross(odometry.imu_offset);
+  if (in.joint_velocities.empty()) {
+    m.velocity = m.step / dt + lever;
+    return m;
+  }
+  Eigen::Vector3d foot_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tibia_rate = omega;  // base axes
+  for (const int j : chain.joints) {
+    const robot::Joint& joint = robot.joints()[j];
+    const Eigen::Isometry3d& frame = state.poses[joint.child_link];
+    const Eigen::Vector3d axis = frame.linear() * joint.axis;
+    foot_velocity += axis.cross(foot - frame.translation()) * in.joint_velocities[j];
+    tibia_rate += axis * in.joint_velocities[j];
+  }
+  // v = -(J qdot + w x p) of the foot, plus the rolling sphere centre's own velocity.
+  m.velocity =
+      radius * (r * tibia_rate).cross(Eigen::Vector3d::UnitZ()) - r * (foot_velocity + omega.cross(foot)) + lever;
+  return m;
+}
+
 }  // namespace
 
 void LegOdometryParams::validate() const {
   non_negative(stance_force, "stance_force");
-  require(!std::isnan(slip_tolerance) && slip_tolerance > 0, "slip_tolerance", "must be > 0 (infinity: no rejection)",
-          slip_tolerance);
+  require(!std::isnan(slip_velocity) && slip_velocity > 0, "slip_velocity", "must be > 0 (infinity: no rejection)",
+          slip_velocity);
+  non_negative(inertial_bridge_time, "inertial_bridge_time");
   require(!std::isnan(heading_time_constant) && heading_time_constant >= 0, "heading_time_constant",
           "must be >= 0 (infinity: gyro only)", heading_time_constant);
   require(std::isfinite(max_dt) && max_dt > 0, "max_dt", "must be finite and > 0", max_dt);
@@ -96,7 +137,9 @@ LegOdometry make_leg_odometry(const robot::RobotDescription& robot, const LegOdo
     throw std::invalid_argument("leg_odometry: the IMU is mounted on " + robot.links().at(imu_link).name +
                                 ", expected the base link " + robot.base_link());
   }
-  o.imu_in_base = (imu_parent * robot.imu().pose).linear();
+  const Eigen::Isometry3d imu = imu_parent * robot.imu().pose;
+  o.imu_in_base = imu.linear();
+  o.imu_offset = imu.translation();
   return o;
 }
 
@@ -138,6 +181,7 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
   e.stamp = in.stamp;
   e.supporting_legs = 0;
   e.rejected_legs = 0;
+  e.inertial = false;
   for (std::size_t l = 0; l < kOdometryLegs; ++l) {
     e.stance[l] = in.feet_valid && (in.foot_force[l] >= p.stance_force || (p.use_touch_switch && in.foot_touch[l]));
   }
@@ -166,6 +210,9 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     state.covariance.setZero();
     state.covariance(3, 3) = state.covariance(4, 4) = p.tilt_variance;
     state.distance = state.turned = 0;
+    state.velocity.setZero();
+    state.velocity_valid = false;
+    state.inertial_time = 0;
     e.linear_velocity.setZero();
   } else {
     const double dt = in.stamp - state.stamp;
@@ -187,74 +234,90 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     const double dyaw = wrap(yaw - state.yaw);
     const Eigen::Matrix3d r = rpy_matrix(roll, pitch, yaw);
 
-    // The stance feet's steps, then the slip check against their median.
-    std::array<Eigen::Vector3d, kOdometryLegs> steps;
+    // The legs in stance at the previous tick and at this one: their steps and velocities.
+    std::array<LegMotion, kOdometryLegs> motion;
     std::array<double, kOdometryLegs> weights{};
-    std::array<std::size_t, kOdometryLegs> leg_of{};
     std::size_t n = 0;
     for (std::size_t l = 0; l < kOdometryLegs; ++l) {
       if (!(integrate && e.stance[l] && state.stance[l])) continue;
-      Eigen::Vector3d step = r_prev * state.foot[l] - r * foot[l];
-      if (p.rolling_contact) {
-        const Eigen::Matrix3d tibia = r * state.poses[odometry.legs[l].link].linear();
-        const Eigen::AngleAxisd turn(tibia * state.foot_link[l].transpose());
-        step += odometry.legs[l].radius * (turn.angle() * turn.axis()).cross(Eigen::Vector3d::UnitZ());
-      }
-      steps[n] = step;
+      motion[n] = leg_motion(odometry, state, in, l, foot[l], r_prev, r, omega, dt);
       weights[n] = p.weight_by_force ? std::max(in.foot_force[l], 0.0) : 1.0;
-      leg_of[n] = l;
       ++n;
     }
+
+    // The reference a stance foot's velocity must agree with: the last velocity advanced by the
+    // accelerometer (gravity removed), or, with none, the legs' median (3 or more legs). A loaded
+    // foot that is still swinging (the slow walk's fore feet drag through their swing at 10-30 N)
+    // or slides implies a velocity off the reference by its own speed over the ground.
+    const bool predicted = state.velocity_valid && integrate;
+    const bool inertial = in.imu_valid && in.imu_acceleration_valid;
+    Eigen::Vector3d reference = state.velocity;
+    if (predicted && inertial) {
+      const Eigen::Vector3d acceleration =
+          r * (odometry.imu_in_base * in.imu_linear_acceleration) - Eigen::Vector3d(0, 0, kGravity);
+      reference += acceleration * dt;
+    }
     std::array<bool, kOdometryLegs> used{};
-    if (n >= 3 && std::isfinite(p.slip_tolerance)) {
-      const Eigen::Vector3d m = median(steps, n);
+    bool supported = false;
+    if (std::isfinite(p.slip_velocity) && (predicted || n >= 3)) {
+      if (!predicted) {
+        std::array<Eigen::Vector3d, kOdometryLegs> velocities;
+        velocities.fill(Eigen::Vector3d::Zero());
+        for (std::size_t i = 0; i < n; ++i) velocities[i] = motion[i].velocity;
+        reference = median(velocities, n);
+      }
+      std::size_t closest = 0;
       for (std::size_t i = 0; i < n; ++i) {
-        used[i] = (steps[i] - m).norm() <= p.slip_tolerance;
-        if (!used[i]) ++e.rejected_legs;
+        const double off = (motion[i].velocity - reference).norm();
+        used[i] = off <= p.slip_velocity;
+        supported = supported || used[i];
+        if (off < (motion[closest].velocity - reference).norm()) closest = i;
+      }
+      // No leg agrees: the accelerometer carries the estimate for a while (every stance foot
+      // sliding at once on rough ground, a flight phase), then the closest leg is believed.
+      e.inertial = !supported && predicted && inertial && state.inertial_time + dt <= p.inertial_bridge_time;
+      if (!supported && !e.inertial && n > 0) {
+        used[closest] = true;
+        supported = true;
       }
     } else {
       std::fill(used.begin(), used.begin() + static_cast<std::ptrdiff_t>(n), true);
+      supported = n > 0;
     }
+
     double weight_sum = 0;
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
       if (used[i]) weight_sum += weights[i];
+      else ++e.rejected_legs;
+    }
     const bool equal = weight_sum <= 0;
-    Eigen::Vector3d db = Eigen::Vector3d::Zero();
+    Eigen::Vector3d db = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
     double total = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (!used[i]) continue;
       const double w = equal ? 1.0 : weights[i];
-      db += w * steps[i];
+      db += w * motion[i].step;
+      velocity += w * motion[i].velocity;
       total += w;
       ++e.supporting_legs;
     }
-    const bool supported = e.supporting_legs > 0;
-    if (supported) db /= total;
-
-    // Twist: the supporting feet's velocities in base_link (leg Jacobian), else the step over dt.
-    e.linear_velocity.setZero();
-    if (supported && !in.joint_velocities.empty()) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!used[i]) continue;
-        const std::size_t l = leg_of[i];
-        Eigen::Vector3d foot_velocity = Eigen::Vector3d::Zero();
-        Eigen::Vector3d tibia_rate = omega;  // base axes
-        for (const int j : odometry.legs[l].joints) {
-          const robot::Joint& joint = robot.joints()[j];
-          const Eigen::Isometry3d& frame = state.poses[joint.child_link];
-          const Eigen::Vector3d axis = frame.linear() * joint.axis;
-          foot_velocity += axis.cross(foot[l] - frame.translation()) * in.joint_velocities[j];
-          tibia_rate += axis * in.joint_velocities[j];
-        }
-        // The sphere centre's own velocity in odom when it rolls (zero when it pivots).
-        const double radius = p.rolling_contact ? odometry.legs[l].radius : 0.0;
-        const Eigen::Vector3d centre = radius * (r * tibia_rate).cross(Eigen::Vector3d::UnitZ());
-        e.linear_velocity += (equal ? 1.0 : weights[i]) / total *
-                             (r.transpose() * centre - foot_velocity - omega.cross(foot[l]));
-      }
-    } else if (supported && integrate) {
-      e.linear_velocity = r.transpose() * db / dt;
+    const Eigen::Vector3d lever = r * omega.cross(odometry.imu_offset);
+    if (supported) {
+      db /= total;
+      velocity /= total;
+      state.inertial_time = 0;
+    } else if (e.inertial) {
+      velocity = reference;
+      db = (velocity - lever) * dt;
+      state.inertial_time += dt;
+    } else {
+      state.inertial_time = 0;
     }
+    state.velocity = velocity;
+    state.velocity_valid = supported || e.inertial;
+    // Twist in base_link: of the base origin, not the IMU's point.
+    e.linear_velocity = supported || e.inertial ? Eigen::Vector3d(r.transpose() * (velocity - lever))
+                                                : Eigen::Vector3d::Zero();
 
     // Covariance: the heading error turns the step, then the growth of this step.
     OdometryCovariance f = OdometryCovariance::Identity();

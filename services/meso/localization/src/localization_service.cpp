@@ -2,10 +2,11 @@
 // the leg-inertial odometry (leg_odometry.h) and the topology matcher (topology_matcher.h).
 //
 // Odometry: one step per /sensors/joint_states message (the control tick; in lock-step simulation
-// that is every plant step), with the latest IMU sample and foot contacts, stamped with the joint
-// state's stamp. Its poses go into a short ring buffer by stamp. Each TopologyGraph frame is matched
-// from the prior map->odom x odom->base_link(nearest odometry sample to the frame's stamp); the
-// corrected map->base_link then sets map->odom. Frames REP-105: map, odom, base_link.
+// that is every plant step), with the latest IMU sample (the specific force averaged over the
+// samples since the last tick) and foot contacts, stamped with the joint state's stamp. Its poses
+// go into a short ring buffer by stamp. Each TopologyGraph frame is matched from the prior
+// map->odom x odom->base_link(nearest odometry sample to the frame's stamp); the corrected
+// map->base_link then sets map->odom. Frames REP-105: map, odom, base_link.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -151,7 +152,7 @@ class LocalizationService : public node::Node {
     s.add_double("feet_timeout", 0.1, Range::closed(0.001, 10), "s",
                  "Foot contacts older than this at a joint state (stamps): the tick is a foot board dropout");
     s.add_bool("use_joint_velocities", true,
-               "Twist from the joint velocities (leg Jacobian); false: from the step over dt");
+               "Twist and slip test from the joint velocities (leg Jacobian); false: from the step over dt");
 
     s.add_int("matcher.stable_frames", m.stable_frames, Range::closed(1, MatcherState::kMaxStableFrames), "frames",
               "Consecutive frames a node's normal and plane must hold to be a confidence node");
@@ -207,8 +208,11 @@ class LocalizationService : public node::Node {
     s.add_bool("odometry.use_touch_switch", o.use_touch_switch, "A closed touch switch also means stance");
     s.add_bool("odometry.weight_by_force", o.weight_by_force, "Average the legs' steps by foot force, else equally");
     s.add_bool("odometry.rolling_contact", o.rolling_contact, "The foot sphere rolls on the ground");
-    s.add_double("odometry.slip_tolerance", o.slip_tolerance, Range::closed(0, 1), "m",
-                 "Per tick, from the legs' median step; a leg farther is slipping (0: no rejection)");
+    s.add_double("odometry.slip_velocity", o.slip_velocity, Range::closed(0, 10), "m/s",
+                 "A stance leg's velocity this far from the inertial prediction is a slipping or swinging foot "
+                 "(0: no rejection; without joint velocities ~0.15)");
+    s.add_double("odometry.inertial_bridge_time", o.inertial_bridge_time, Range::closed(0, 10), "s",
+                 "Longest the accelerometer alone carries the estimate when no stance leg agrees");
     s.add_double("odometry.heading_time_constant", o.heading_time_constant, Range::closed(0, 1e9), "s",
                  "Complementary filter: gyro over shorter times, AHRS yaw over longer (0: AHRS only, 1e9: gyro only)");
     s.add_double("odometry.max_dt", o.max_dt, Range::closed(1e-4, 10), "s",
@@ -270,8 +274,9 @@ class LocalizationService : public node::Node {
     o.weight_by_force = p.get_bool("odometry.weight_by_force");
     o.rolling_contact = p.get_bool("odometry.rolling_contact");
     // Parameter files cannot hold infinity: 0 stands for "no rejection".
-    o.slip_tolerance = p.get_double("odometry.slip_tolerance");
-    if (o.slip_tolerance == 0) o.slip_tolerance = std::numeric_limits<double>::infinity();
+    o.slip_velocity = p.get_double("odometry.slip_velocity");
+    if (o.slip_velocity == 0) o.slip_velocity = std::numeric_limits<double>::infinity();
+    o.inertial_bridge_time = p.get_double("odometry.inertial_bridge_time");
     o.heading_time_constant = p.get_double("odometry.heading_time_constant");
     o.max_dt = p.get_double("odometry.max_dt");
     o.longitudinal_variance_per_metre = p.get_double("odometry.longitudinal_variance_per_metre");
@@ -385,6 +390,9 @@ class LocalizationService : public node::Node {
     last_frame_stamp_ns_ = 0;
     imu_stamp_ns_ = feet_stamp_ns_ = 0;
     have_imu_ = have_feet_ = false;
+    imu_acceleration_ = Eigen::Vector3d(0, 0, kGravity);
+    imu_acceleration_sum_.setZero();
+    imu_acceleration_count_ = 0;
     t0_ns_.reset();
     last_odometry_pub_ns_.reset();
     std::fill(seen_.begin(), seen_.end(), false);
@@ -411,6 +419,9 @@ class LocalizationService : public node::Node {
       throw std::invalid_argument("IMU sample: orientation not provided (zero quaternion)");
     imu_orientation_ = orientation.normalized();
     imu_rate_ = vec(m.angular_velocity());
+    // The tick integrates the specific force over its period: the mean of the samples since.
+    imu_acceleration_sum_ += vec(m.linear_acceleration());
+    ++imu_acceleration_count_;
     imu_stamp_ns_ = m.header().stamp_ns();
     have_imu_ = true;
   }
@@ -476,6 +487,13 @@ class LocalizationService : public node::Node {
     in.feet_valid = have_feet_ && stamp - feet_stamp_ns_ <= feet_timeout_ns_;
     in.imu_orientation = imu_orientation_;
     in.imu_angular_velocity = imu_rate_;
+    if (imu_acceleration_count_ > 0) {
+      imu_acceleration_ = imu_acceleration_sum_ / static_cast<double>(imu_acceleration_count_);
+      imu_acceleration_sum_.setZero();
+      imu_acceleration_count_ = 0;
+    }
+    in.imu_linear_acceleration = imu_acceleration_;
+    in.imu_acceleration_valid = true;
     in.imu_valid = have_imu_ && stamp - imu_stamp_ns_ <= imu_timeout_ns_;
     imu_dropouts_ += have_imu_ && !in.imu_valid;
     feet_dropouts_ += have_feet_ && !in.feet_valid;
@@ -704,6 +722,9 @@ class LocalizationService : public node::Node {
   std::vector<bool> seen_, in_chain_;
   Eigen::Quaterniond imu_orientation_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d imu_rate_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d imu_acceleration_ = Eigen::Vector3d(0, 0, kGravity);  // m/s^2, imu_link, last tick's mean
+  Eigen::Vector3d imu_acceleration_sum_ = Eigen::Vector3d::Zero();
+  int imu_acceleration_count_ = 0;
   std::array<double, kOdometryLegs> foot_force_{};
   std::array<bool, kOdometryLegs> foot_touch_{};
   std::int64_t imu_stamp_ns_ = 0, feet_stamp_ns_ = 0;

@@ -36,13 +36,24 @@
 //    over the tick (rolling without slip on a horizontal surface), which is added (on the plant's
 //    walk, pivoting about the centre reads the distance 10 % short). The legs'
 //    displacements are averaged, weighted by their foot force (`weight_by_force`) or equally.
-//    A leg whose displacement is more than `slip_tolerance` from the legs' component-wise median
-//    (with 3 or more legs) is taken for a slipping foot and left out.
-//  - No leg in stance twice in a row (a flight phase, a foot board dropout, lifted robot): the
-//    position is held and its covariance grows by `unsupported_variance_rate` per second.
-//  - Twist in base_link: linear velocity from the stance feet's velocities (the leg Jacobian times
-//    the joint velocities, v = -(J qdot + w x p)), when joint velocities are given, else the
-//    translation step over dt; angular velocity the gyro's, in base axes.
+//  - Slip: a foot under load is not always still. At S_STIM 1 the fore feet drag through their
+//    swing at 3-30 N (the force alone cannot tell it from stance) and on rough ground stance feet
+//    slide; counted as fixed, they read the distance ~20 % short. So each stance leg's velocity of
+//    the IMU's point, v_l = R (-(J qdot + w x p) + w x p_imu) + the rolling centre's velocity, is
+//    compared with an inertial prediction, the last velocity plus the accelerometer's specific
+//    force turned into odom with gravity removed times dt (v_l from the step over dt when no joint
+//    velocities are given; with no previous velocity, the legs' median with 3 or more legs). A
+//    leg more than `slip_velocity` off is left out. When no stance leg agrees (or none is in
+//    stance) the prediction carries velocity and position for up to `inertial_bridge_time`, then
+//    the closest leg is believed again (a stale prediction would otherwise reject every foot).
+//    Without accelerometer readings the prediction is the last velocity and, none agreeing, the
+//    closest leg is believed at once (on the plant's slow walk on rough ground: 2-7 % short
+//    instead of within 2 %).
+//  - No leg supports and no prediction is left (a lifted robot, a foot board dropout, the first
+//    tick): the position is held and its covariance grows by `unsupported_variance_rate` per
+//    second (also while the accelerometer alone carries it).
+//  - Twist in base_link: linear velocity of the base origin from the supporting legs' velocities
+//    above (or the prediction while it carries the estimate); angular velocity the gyro's.
 //  - Covariance over (x, y, z, rot x, rot y, rot z) in odom, the rotation a small angle about the
 //    odom axes applied on the left (the convention of MatcherParams' prior): propagated with the
 //    heading error's effect on the step (F = [I, -[db]x; 0, I]), plus per step the variances per
@@ -51,8 +62,9 @@
 //    absolute: their variance is `tilt_variance`, uncorrelated.
 //  - An IMU dropout (imu_valid false) holds the last orientation and rates; yaw variance grows.
 //
-// The defaults were chosen on the plant's straight walk, seeds 1-3, and judged on seed 101
-// (tests/services/meso/leg_odometry_plant_test.cpp has the figures).
+// The defaults were chosen on the plant, seeds 1-3 (S_STIM 1 and 2, flat and rough ground, straight
+// and turning), and judged on seeds 401-405 and 101 (tests/services/meso/leg_odometry_plant_test.cpp
+// and services/meso/README.md have the figures).
 //
 // Units SI: m, rad, s, N.
 #pragma once
@@ -72,6 +84,7 @@
 namespace felis::localization {
 
 inline constexpr std::size_t kOdometryLegs = 4;  // the description's legs(): lf, rf, lh, rh
+inline constexpr double kGravity = 9.81;          // m/s^2, removed from the specific force
 
 struct LegOdometryParams {
   // N, foot force at or above which a leg is in stance: about a sixth of the 59 N body weight;
@@ -80,7 +93,10 @@ struct LegOdometryParams {
   bool use_touch_switch = false;   // a closed touch switch also means stance (hooked on a rung)
   bool weight_by_force = true;     // average the legs' steps by foot force, else equally
   bool rolling_contact = true;     // the foot sphere rolls on the ground (see above)
-  double slip_tolerance = 0.002;   // m per tick, from the legs' median step; infinity: no rejection
+  // m/s, a stance leg's velocity this far from the inertial prediction is a slipping or swinging
+  // foot (see above); infinity: no rejection. Joint velocity quantisation is ~0.01 m/s at the foot.
+  double slip_velocity = 0.05;
+  double inertial_bridge_time = 0.1;  // s, the longest the accelerometer alone carries the estimate
   double heading_time_constant = 1.0;  // s, gyro over shorter times, AHRS yaw over longer ones
   double max_dt = 0.1;             // s, a larger gap (or a non-increasing stamp) integrates nothing
   // Covariance growth.
@@ -108,6 +124,9 @@ struct LegOdometryInputs {
   bool feet_valid = true;                     // false: a foot board dropout (no stance)
   Eigen::Quaterniond imu_orientation = Eigen::Quaterniond::Identity();  // imu_link in a gravity-aligned frame
   Eigen::Vector3d imu_angular_velocity = Eigen::Vector3d::Zero();       // rad/s, imu_link axes
+  // m/s^2, specific force (+g up at rest), imu_link axes, best the mean of the tick's samples.
+  Eigen::Vector3d imu_linear_acceleration = Eigen::Vector3d::Zero();
+  bool imu_acceleration_valid = false;        // false: none given (no inertial prediction, see above)
   bool imu_valid = true;                      // false: an IMU dropout
 };
 
@@ -124,6 +143,7 @@ struct OdometryEstimate {
   std::array<bool, kOdometryLegs> stance{};  // legs in stance at this tick
   int supporting_legs = 0;   // legs that moved the estimate this tick (stance twice, not slipping)
   int rejected_legs = 0;     // stance legs left out as slipping
+  bool inertial = false;     // the accelerometer alone carried this tick's step (no leg agreed)
   double distance = 0;       // m, path length of the estimate since the first tick
   double turned = 0;         // rad, integral of |yaw rate| since the first tick
 };
@@ -140,6 +160,7 @@ struct LegOdometry {
   };
   std::array<LegChain, kOdometryLegs> legs;
   Eigen::Matrix3d imu_in_base = Eigen::Matrix3d::Identity();  // imu_link axes in base_link
+  Eigen::Vector3d imu_offset = Eigen::Vector3d::Zero();        // m, imu_link origin in base_link
 };
 
 // Validates params; throws std::invalid_argument for bad params or a description without four
@@ -157,6 +178,9 @@ struct LegOdometryState {
   std::array<Eigen::Vector3d, kOdometryLegs> foot{};              // m, base_link, last tick
   std::array<Eigen::Matrix3d, kOdometryLegs> foot_link{};         // foot links' rotation in odom, last tick
   OdometryCovariance covariance = OdometryCovariance::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s, odom, of the IMU's point, last tick
+  bool velocity_valid = false;                         // a leg or the prediction gave it
+  double inertial_time = 0;                            // s, carried by the accelerometer alone so far
   double distance = 0, turned = 0;
   // Scratch, sized at construction.
   std::vector<double> q;
