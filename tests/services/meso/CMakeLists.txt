@@ -3,7 +3,7 @@ add_subdirectory(behavior)
 felis_test(topology_matcher_test SOURCES topology_matcher_test.cpp LINK felis_localization)
 felis_test(leg_odometry_test SOURCES leg_odometry_test.cpp LINK felis_localization)
 felis_test(leg_odometry_plant_test SOURCES leg_odometry_plant_test.cpp
-  LINK felis_localization felis_locomotion_episode felis_sim_runner felis_sim_scripted_motion TIMEOUT 300)
+  LINK felis_localization felis_navigation_episode felis_sim_runner felis_sim_scripted_motion TIMEOUT 300)
 
 # The localization service as a real process (private network namespace): IMU, joint states, feet
 # and a synthetic topology in; odometry, the corrected pose and the map out; kill -9 and restart.

@@ -32,6 +32,7 @@
 #include "felis/sim/runner.h"
 #include "felis/sim/scenario.h"
 #include "felis/sim/scripted_motion.h"
+#include "felis/tools/navigation_episode.h"
 #include "felis/tools/scenario_walk.h"
 
 using namespace felis;
@@ -103,10 +104,8 @@ Figures walk(std::uint64_t seed, double seconds, const Walk& how = {}, const Leg
 
   const LegOdometry odo = make_leg_odometry(robot, params);
   LegOdometryState st = make_leg_odometry_state(odo);
-  std::vector<double> q(robot.joints().size()), qd(robot.joints().size());
+  std::vector<double> q, qd;
   LegOdometryInputs in;
-  in.joint_positions = q;
-  in.joint_velocities = qd;
 
   const Eigen::Vector3d start = run.truth().base.position;
   const Eigen::Matrix3d start_heading =
@@ -124,30 +123,7 @@ Figures walk(std::uint64_t seed, double seconds, const Walk& how = {}, const Leg
   std::uint64_t ticks = 0;
   for (;;) {
     const sim::PeriodMeasurements& m = run.measurements();
-    for (std::size_t j = 0; j < q.size(); ++j) {
-      q[j] = m.joints[j].position;
-      qd[j] = m.joints[j].velocity;
-    }
-    in.stamp = m.t;
-    in.feet_valid = m.foot_valid;
-    for (std::size_t l = 0; l < kOdometryLegs; ++l) {
-      in.foot_force[l] = m.feet[l].normal_force;
-      in.foot_touch[l] = m.feet[l].touch;
-    }
-    in.imu_valid = !m.imu.empty();
-    if (in.imu_valid) {
-      // The period's gyro and accelerometer samples averaged (two at 400 Hz), the latest orientation.
-      in.imu_angular_velocity.setZero();
-      in.imu_linear_acceleration.setZero();
-      for (const auto& s : m.imu) {
-        in.imu_angular_velocity += s.sample.angular_velocity;
-        in.imu_linear_acceleration += s.sample.linear_acceleration;
-      }
-      in.imu_angular_velocity /= static_cast<double>(m.imu.size());
-      in.imu_linear_acceleration /= static_cast<double>(m.imu.size());
-      in.imu_acceleration_valid = true;
-      in.imu_orientation = m.imu.back().sample.orientation;
-    }
+    tools::fill_leg_odometry_inputs(m, q, qd, in);
     const OdometryEstimate& e = step_leg_odometry(odo, st, in);
     if (m.period > 0 && e.supporting_legs == 0) ++f.unsupported_ticks;
     f.rejected += static_cast<std::uint64_t>(e.rejected_legs);

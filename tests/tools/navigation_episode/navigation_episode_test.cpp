@@ -34,6 +34,29 @@ double clearance(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d
   return best;
 }
 
+// The plant (no ToF, no LRF) driven by the navigation cores on the stack's steering config.
+struct Episode {
+  Episode(const felis::sim::Scenario& s, const NavigationParams& p)
+      : run(robot(), s, [] {
+          felis::sim::RunnerParams rp;
+          rp.tof_rate = 0;
+          rp.lrf = false;
+          return rp;
+        }()),
+        nav(robot(), s, felis::locomotion::load_locomotion_params(FELIS_STEERING), p),
+        commands(felis::sim::posture_commands(robot())) {}
+  void run_to_end() {
+    while (!run.finished()) {
+      nav.command(run, commands);
+      run.set_commands(commands);
+      run.step();
+    }
+  }
+  felis::sim::Runner run;
+  NavigationDriver nav;
+  std::vector<felis::sim::JointCommand> commands;
+};
+
 TEST(NavigationEpisode, PlansFromTheStartRoundTheWallToTheGoal) {
   const auto s = scenario("barrier_detour.yaml");
   const NavigationDriver nav(robot(), s, {}, {});
@@ -62,25 +85,39 @@ TEST(NavigationEpisode, RefusesAScenarioWithoutAGoal) {
 TEST(NavigationEpisode, ReportsTheSuddenObstacleAndReplansAroundIt) {
   auto s = scenario("default.yaml");
   s.duration = 7.0;
-  felis::sim::RunnerParams rp;
-  rp.tof_rate = 0;
-  rp.lrf = false;
-  felis::sim::Runner run(robot(), s, rp);
-  NavigationDriver nav(robot(), s, felis::locomotion::load_locomotion_params(FELIS_STEERING), {});
-  auto commands = felis::sim::posture_commands(robot());
-  ASSERT_EQ(nav.report().plans, 1);
-  while (!run.finished()) {
-    nav.command(run, commands);
-    run.set_commands(commands);
-    run.step();
-  }
-  const auto& r = nav.report();
+  Episode e(s, {});
+  ASSERT_EQ(e.nav.report().plans, 1);
+  e.run_to_end();
+  const auto& run = e.run;
+  const auto& r = e.nav.report();
   EXPECT_EQ(r.obstacle_reports, 1);
   EXPECT_EQ(r.plans, 2);
   EXPECT_EQ(r.status, felis::behavior::FollowStatus::kFollowing);
   // cuboid_300x200x40 at (1.4, 0) turned by 90 deg: 0.2 m along x, 0.3 m along y.
   EXPECT_GT(clearance(r.path, {1.4, 0.0}, {0.1, 0.15}), 0.1);
   EXPECT_GT(run.truth().base.position.x(), 0.3);
+  EXPECT_FALSE(run.fallen());
+}
+
+// With the leg odometry as the pose (--pose odometry) the follower steers on the estimate: it walks
+// the first path 10 s at S_STIM 1 with the estimate never equal to the truth yet within 5 % of the
+// distance walked (the odometry's own figures are in services/meso/README.md).
+TEST(NavigationEpisode, SteersOnTheLegOdometryEstimate) {
+  auto s = scenario("default.yaml");
+  s.duration = 10.0;
+  NavigationParams p;
+  p.pose = felis::tools::NavigationPose::kLegOdometry;
+  p.obstacle_report_delay = -1;
+  Episode e(s, p);
+  e.run_to_end();
+  const auto& run = e.run;
+  const auto& r = e.nav.report();
+  const double walked = run.truth().base.position.head<2>().norm();
+  EXPECT_GT(walked, 0.6);
+  EXPECT_GT(r.max_pose_error, 0.0);
+  EXPECT_LE(r.pose_error, r.max_pose_error);
+  EXPECT_LT(r.pose_error, 0.05 * walked) << "walked " << walked << " m";
+  EXPECT_EQ(r.status, felis::behavior::FollowStatus::kFollowing);
   EXPECT_FALSE(run.fallen());
 }
 

@@ -31,10 +31,16 @@ void fill_leg_odometry_inputs(const sim::PeriodMeasurements& m, std::vector<doub
     in.foot_touch[l] = m.feet[l].touch;
   }
   in.imu_valid = !m.imu.empty();
+  in.imu_acceleration_valid = in.imu_valid;
   if (in.imu_valid) {
     in.imu_angular_velocity.setZero();
-    for (const auto& s : m.imu) in.imu_angular_velocity += s.sample.angular_velocity;
+    in.imu_linear_acceleration.setZero();
+    for (const auto& s : m.imu) {
+      in.imu_angular_velocity += s.sample.angular_velocity;
+      in.imu_linear_acceleration += s.sample.linear_acceleration;
+    }
     in.imu_angular_velocity /= static_cast<double>(m.imu.size());
+    in.imu_linear_acceleration /= static_cast<double>(m.imu.size());
     in.imu_orientation = m.imu.back().sample.orientation;
   }
 }

@@ -53,8 +53,9 @@ struct NavigationReport {
 };
 
 // The leg odometry's inputs from one control period's device readings (encoders, foot board,
-// IMU: the period's gyro samples averaged, the latest orientation), as the localization service
-// assembles them from its topics. `q` and `qd` hold the joint values the inputs point to.
+// IMU: the period's gyro and accelerometer samples averaged, the latest orientation), as the
+// localization service assembles them from its topics. `q` and `qd` hold the joint values the
+// inputs point to.
 void fill_leg_odometry_inputs(const sim::PeriodMeasurements& m, std::vector<double>& q, std::vector<double>& qd,
                               localization::LegOdometryInputs& in);
 
