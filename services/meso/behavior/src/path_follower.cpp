@@ -87,7 +87,12 @@ PathFollowerOutputs step_path_follower(const PathFollowerParams& p, PathFollower
   }
   const Eigen::Vector2d robot(in.pose.x, in.pose.y);
   const double tolerance = s.goal_tolerance > 0 ? std::min(s.goal_tolerance, p.arrival_tolerance) : p.arrival_tolerance;
-  if (s.arrived || (robot - s.path.back()).norm() <= tolerance) {
+  // Arrived, the robot stands until the pose estimate puts it outside the goal's tolerance (a
+  // correction of the localization after arrival): then it walks the path's end again.
+  const double resume = s.goal_tolerance > 0 ? std::max(s.goal_tolerance, tolerance) : 2 * tolerance;
+  const double to_end = (robot - s.path.back()).norm();
+  if (s.arrived && to_end > resume) s.arrived = false;
+  if (s.arrived || to_end <= tolerance) {
     s.arrived = true;
     out.status = FollowStatus::kArrived;
     return out;

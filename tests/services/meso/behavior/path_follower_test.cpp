@@ -95,15 +95,26 @@ TEST(PathFollower, TurnsTowardsThePathAndSlowsWhenHeadingIsFarOff) {
   EXPECT_DOUBLE_EQ(left.provision.sagittal_speed, p.cruise_speed);
 }
 
-TEST(PathFollower, StandsOnArrivalAndStaysArrived) {
+// Arrival within min(goal tolerance, arrival_tolerance 0.25 m); standing, it stays arrived while the
+// pose estimate keeps it within the goal's tolerance, and walks the path's end again beyond it.
+TEST(PathFollower, StandsOnArrivalAndResumesWhenTheEstimateLeavesTheGoalTolerance) {
   PathFollowerState s;
   set_path(s, {V(0, 0), V(2, 0)}, 0.3);
   EXPECT_EQ(step_path_follower({}, s, at(1.9, 0.05, 0)).status, FollowStatus::kArrived);
-  const auto later = step_path_follower({}, s, at(1.5, 0, 0, 1.0));  // pushed back: still arrived
+  const auto later = step_path_follower({}, s, at(1.72, 0, 0, 1.0));  // 0.28 m off: within 0.3 m
   EXPECT_EQ(later.status, FollowStatus::kArrived);
   EXPECT_TRUE(later.provision.stand);
+  const auto corrected = step_path_follower({}, s, at(1.6, 0, 0, 2.0));  // 0.4 m off: walk again
+  EXPECT_EQ(corrected.status, FollowStatus::kFollowing);
+  EXPECT_FALSE(corrected.provision.stand);
+  EXPECT_EQ(step_path_follower({}, s, at(1.8, 0, 0, 3.0)).status, FollowStatus::kArrived);
   set_path(s, {V(1.5, 0), V(3, 0)});  // a new goal: follows again
-  EXPECT_EQ(step_path_follower({}, s, at(1.5, 0, 0, 1.0)).status, FollowStatus::kFollowing);
+  EXPECT_EQ(step_path_follower({}, s, at(1.5, 0, 0, 4.0)).status, FollowStatus::kFollowing);
+  PathFollowerState no_goal_tolerance;  // then it resumes beyond twice arrival_tolerance
+  set_path(no_goal_tolerance, {V(0, 0), V(2, 0)});
+  EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.8, 0, 0)).status, FollowStatus::kArrived);
+  EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.55, 0, 0, 1.0)).status, FollowStatus::kArrived);
+  EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.45, 0, 0, 2.0)).status, FollowStatus::kFollowing);
 }
 
 TEST(PathFollower, StandsWhenOffThePathOrThePoseIsStale) {
