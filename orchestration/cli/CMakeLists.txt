@@ -1,6 +1,6 @@
 # The `felis` command line: one binary, subcommands.
 felis_executable(felis
-  SOURCES src/main.cpp src/topic_commands.cpp src/node_commands.cpp src/record_command.cpp src/launch_command.cpp src/deploy_command.cpp src/dashboard_command.cpp src/sim_command.cpp
+  SOURCES src/main.cpp src/topic_commands.cpp src/node_commands.cpp src/record_command.cpp src/launch_command.cpp src/deploy_command.cpp src/dashboard_command.cpp src/log_command.cpp src/sim_command.cpp
   LINK felis_ipc felis_registry felis_recorder felis_launch felis_deploy felis_bench_ipc felis_bench_sim_core felis_sim_messages felis_sim_scripted_motion felis_locomotion felis_gait_analysis CLI11::CLI11)
 target_include_directories(felis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # felis optimize, felis bench locomotion (tools/optimize, bench/locomotion).

@@ -2,8 +2,10 @@
 # for the robot's devices on /sim/hw/*, the HAL services run their sim backends, the micro-scope
 # services close the loop, meso localization and behaviour place the robot and steer it along the
 # macro planner's path, the planner holds the cognitive map, the recorder writes
-# everything to ${run_dir}/run.mcap. The simulation runs in lock-step with locomotion and ends the
-# stack when its scenario is over.
+# everything to ${run_dir}/run.mcap. The simulation runs in lock-step with every commanding source
+# (locomotion, attention's neck, the LRF tilt; sim/sim.yaml), the services read their inputs by
+# stamp (Node::lockstep()), so a scenario and seed give the same joint commands in every run; the
+# simulation ends the stack when its scenario is over.
 name: sim_full
 search_paths:
   - ${build_dir}/orchestration/cli

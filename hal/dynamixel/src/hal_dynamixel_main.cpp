@@ -218,16 +218,29 @@ class DynamixelHal : public node::Node {
     if (report.rejected > 0 && report.accepted == 0)
       throw std::invalid_argument(report.problem);  // counted as rejected by the node
     if (report.rejected > 0) ++partially_rejected_;
-    if (sim_) forward_sim_goals(m.header().stamp_ns(), m.source(), m.valid_for_ns());
+    if (sim_) forward_sim_goals(m.header().stamp_ns(), m.source(), m.valid_for_ns(), &m);
   }
 
-  // Lock-step contract: every incoming command is forwarded at once as the merged goals, with
-  // the incoming message's stamp and source.
-  void forward_sim_goals(std::int64_t stamp_ns, const std::string& source, std::int64_t valid_for_ns) {
+  // Lock-step contract: every incoming command is forwarded at once, with the incoming
+  // message's stamp and source, as the effective goals of the joints it names (`only`; all
+  // joints without it): the simulation applies each writer's goals at a period of its own
+  // (simulation/service/README.md), so one writer's message must not carry another's goals.
+  void forward_sim_goals(std::int64_t stamp_ns, const std::string& source, std::int64_t valid_for_ns,
+                         const v1::JointCommand* only = nullptr) {
     {
       std::lock_guard lock(core_mutex_);
       evaluate(core_, state_, now().count(), present_);
       to_command(core_, state_, sim_out_);
+    }
+    if (only) {
+      auto* joints = sim_out_.mutable_joints();
+      const auto named = [only](const std::string& name) {
+        for (const auto& j : only->joints())
+          if (j.name() == name) return true;
+        return false;
+      };
+      joints->erase(std::remove_if(joints->begin(), joints->end(), [&](const auto& j) { return !named(j.name()); }),
+                    joints->end());
     }
     sim_out_.mutable_header()->set_stamp_ns(stamp_ns);
     sim_out_.set_source(source);

@@ -115,7 +115,7 @@ class LrfService : public node::Node {
       command_pub_ = create_publisher<v1::JointCommand>(topic::kJointCommands);
       const auto period = std::chrono::duration_cast<node::Duration>(seconds(1.0 / p.get_double("command_rate")));
       timers_.push_back(
-          create_timer("tilt_commands", period, [this](const node::TimerTick& t) { publish_tilt_commands(t.now); }));
+          create_timer("tilt_commands", period, [this](const node::TimerTick& t) { publish_tilt_commands(t.scheduled); }));
     }
     timers_.push_back(
         create_timer("health", std::chrono::milliseconds(100), [this](const node::TimerTick&) { update_health(); }));
@@ -318,6 +318,8 @@ class LrfService : public node::Node {
     }
   }
 
+  // `t`: the timer's grid time, not the clock's when it ran, so that under sim time the targets
+  // and their stamps are the same from run to run (the simulation's lock-step applies them by stamp).
   void publish_tilt_commands(node::Time t) {
     const SweepTarget target = sweep_target(sweep_params_, (t.count() - epoch_ns_) * 1e-9);
     if (command_.joints_size() == 0) {
@@ -333,7 +335,8 @@ class LrfService : public node::Node {
       j.set_position(target.position);
       j.set_velocity(1.5 * sweep_params_.velocity);  // profile limit, headroom to track the wave
     }
-    command_pub_->publish(command_);
+    command_.mutable_header()->set_stamp_ns(t.count());
+    command_pub_->publish(command_, ipc::Stamp::kKeep);
   }
 
   void update_health() {

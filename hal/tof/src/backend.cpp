@@ -182,6 +182,7 @@ void SimBackend::on_frame(const ipc::PointCloudFrame& frame) {
   }
   TofFrameSet set;
   set.stamp_ns = frame.header.stamp_ns;
+  set.neck_angle = frame.neck_angle;
   for (int s = 0; s < kSensors; ++s)
     set.sensors[static_cast<std::size_t>(s)] =
         (frame.sensor_mask >> s) & 1u ? SensorInput::from_points(frame.points + static_cast<std::size_t>(s) * kSensorPoints)

@@ -154,6 +154,7 @@ class HalTof : public node::Node {
     const Eigen::Isometry3d pose = tof::head_in_base(*robot_, model_->head(), angle, link_scratch_);
     std::lock_guard lock(head_mutex_);
     head_in_base_ = pose;
+    neck_angle_ = angle;
   }
 
   // On the backend's thread (the middleware's for sim): fuse into a loaned sample, publish.
@@ -165,9 +166,16 @@ class HalTof : public node::Node {
     }
     tof::FusionInput input;
     input.sensors = set.sensors;
-    {
+    float neck = 0;
+    if (std::isfinite(set.neck_angle) && joints_sub_) {
+      // The frame says where the neck was at its capture (the simulation's do): no joint state of
+      // another moment, and the same pose in every run.
+      input.head_in_base = tof::head_in_base(*robot_, model_->head(), set.neck_angle, frame_link_scratch_);
+      neck = static_cast<float>(set.neck_angle);
+    } else {
       std::lock_guard lock(head_mutex_);
       input.head_in_base = head_in_base_;
+      neck = static_cast<float>(neck_angle_);
     }
     ipc::PointCloudFrame& frame = **loan;
     const auto t0 = std::chrono::steady_clock::now();
@@ -179,7 +187,7 @@ class HalTof : public node::Node {
     frame.header.seq = seq_++;
     frame.header.checksum = checksum_ ? ipc::frame_checksum(std::as_bytes(std::span(frame.points, frame.point_count()))) : 0;
     frame.header.reserved = 0;
-    frame.reserved = 0;
+    frame.neck_angle = neck;
     if (preview_period_ns_ > 0 && frame.header.stamp_ns - last_preview_ns_ >= preview_period_ns_) {
       last_preview_ns_ = frame.header.stamp_ns;
       fill_preview(frame);
@@ -248,8 +256,10 @@ class HalTof : public node::Node {
   std::shared_ptr<node::LoopStats> fusion_stats_;
   node::TimerId health_timer_{};
   std::vector<Eigen::Isometry3d> link_scratch_;  // executor (set_neck)
+  std::vector<Eigen::Isometry3d> frame_link_scratch_;  // backend thread (on_frames)
   std::mutex head_mutex_;
   Eigen::Isometry3d head_in_base_ = Eigen::Isometry3d::Identity();
+  double neck_angle_ = 0;  // rad, the angle head_in_base_ was made from
   // Backend thread only.
   std::uint64_t seq_ = 0;
   std::int64_t last_preview_ns_ = 0;

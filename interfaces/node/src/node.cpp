@@ -164,7 +164,10 @@ Node::Node(NodeOptions&& options, ParamSchema schema)
   if (auto sim = std::dynamic_pointer_cast<SimClock>(clock_)) {
     clock_sub_ = std::make_unique<ipc::Subscriber<v1::Clock>>(
         *participant_, registry::require_topic(registry::topic::kClock),
-        [sim](const v1::Clock& c, const ipc::SampleMeta&) { sim->set(Time(c.header().stamp_ns())); });
+        [this, sim](const v1::Clock& c, const ipc::SampleMeta&) {
+          lockstep_.store(c.lockstep(), std::memory_order_release);
+          sim->set(Time(c.header().stamp_ns()));
+        });
   }
   lifecycle_.set_observer([this](const TransitionRecord& r) {
     publish_transition(r, current_request_seq_.load());

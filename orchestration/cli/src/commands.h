@@ -80,6 +80,14 @@ struct DashboardOptions {
 // tree in the message that says how to build the site when it is missing.
 int dashboard(const DashboardOptions& o, const std::filesystem::path& build_dir);
 
+struct LogCompareOptions {
+  std::filesystem::path a, b;
+  std::vector<std::string> topics;  // empty: /actuators/joint_commands
+  bool all = false;                 // every topic of either log
+};
+// 0: the same messages on every topic compared, 1: they differ, 2: a log cannot be read.
+int log_compare(const LogCompareOptions& o);
+
 struct SimRunOptions {
   std::filesystem::path scenario;
   std::string motion = "stand";        // stand | trot (scripted, simulation/plant/scripted_motion.h)

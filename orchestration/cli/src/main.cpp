@@ -93,6 +93,17 @@ int main(int argc, char** argv) {
   dash->add_option("--port", dash_o.port, "Port for --serve (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
   dash->callback([&] { rc = cli::dashboard(dash_o, build_dir()); });
 
+  auto* log_cmd = app.add_subcommand("log", "Inspect recorded MCAP logs");
+  log_cmd->require_subcommand(1);
+  cli::LogCompareOptions cmp_o;
+  auto* cmp = log_cmd->add_subcommand(
+      "compare", "Compare two logs topic by topic, message for message (ordered by header stamp): exit 0 if the same");
+  cmp->add_option("a", cmp_o.a, "First log")->required()->check(CLI::ExistingFile);
+  cmp->add_option("b", cmp_o.b, "Second log")->required()->check(CLI::ExistingFile);
+  cmp->add_option("-t,--topic", cmp_o.topics, "Topics to compare (default: /actuators/joint_commands)");
+  cmp->add_flag("--all", cmp_o.all, "Every topic in either log");
+  cmp->callback([&] { rc = cli::log_compare(cmp_o); });
+
   cli::RecordOptions rec_o;
   auto* rec = app.add_subcommand("record", "Record registry topics to an MCAP file (protobuf schemas; Foxglove opens it)");
   rec->add_option("-o,--output", rec_o.output, "Output file")->capture_default_str();

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -12,6 +13,7 @@
 
 #include "felis/ipc/frame_channel.h"
 #include "felis/node/node.h"
+#include "felis/node/stamped_stream.h"
 #include "felis/sim/messages.h"
 #include "felis/sim/runner.h"
 #include "felis/v1/navigation.pb.h"
@@ -37,6 +39,34 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+// One lock-step source: `name` or `name@delay` (s). A period at t runs once the source has sent
+// goals stamped at or after t - delay, with its newest goals stamped at or before t - delay:
+// locomotion answers each joint state (delay 0), attention each ToF frame, the LRF tilt its own
+// clock, so their goals are applied a fixed simulated time after what they answer.
+struct LockstepSource {
+  std::string name;
+  std::int64_t delay_ns = 0;
+};
+
+LockstepSource parse_source(const std::string& item) {
+  LockstepSource s;
+  const auto at = item.find('@');
+  s.name = item.substr(0, at);
+  if (at == std::string::npos) return s;
+  const std::string delay = item.substr(at + 1);
+  std::size_t used = 0;
+  double d = -1;
+  try {
+    d = std::stod(delay, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (s.name.empty() || used != delay.size() || !(d >= 0 && d <= 10))
+    throw std::invalid_argument("lockstep.sources: '" + item + "' (expected NAME or NAME@DELAY, DELAY in [0, 10] s)");
+  s.delay_ns = static_cast<std::int64_t>(std::llround(d * 1e9));
+  return s;
+}
+
 class SimulationNode : public node::Node {
  public:
   static node::ParamSchema parameters(std::string name) {
@@ -50,7 +80,8 @@ class SimulationNode : public node::Node {
                  "sources (or the timeout); realtime: paced to the wall clock",
                  {"headless", "lockstep", "realtime"});
     s.add_string("lockstep.sources", "locomotion",
-                 "Comma-separated JointCommand sources whose goals for a period must arrive before it is simulated");
+                 "Comma-separated JointCommand sources whose goals for a period must arrive before it is simulated: "
+                 "NAME (goals answering the period's joint states) or NAME@DELAY (goals stamped DELAY s before the period)");
     s.add_double("lockstep.timeout", 0.2, node::Range::closed(0.001, 10), "s",
                  "Wall time a period waits for its goals before it runs with the last ones (counted as a timeout)");
     s.add_double("lockstep.startup_timeout", 10, node::Range::closed(0, 600), "s",
@@ -91,7 +122,22 @@ class SimulationNode : public node::Node {
       return node::CallbackResult::kFailure;
     }
     mode_ = p.get_string("mode");
-    sources_ = split_list(p.get_string("lockstep.sources"));
+    neck_joint_ = -1;  // the joint that moves the ToF head's link
+    if (!robot_.tof_sensors().empty()) {
+      const int head = robot_.resolve_frame(robot_.tof_sensors()[0].parent).first;
+      neck_joint_ = robot_.links()[static_cast<std::size_t>(head)].parent_joint;
+    }
+    sources_.clear();
+    goals_.clear();
+    try {
+      for (const auto& item : split_list(p.get_string("lockstep.sources"))) {
+        sources_.push_back(parse_source(item));
+        goals_.emplace(sources_.back().name, node::StampedStream<v1::JointCommand>(sources_.back().delay_ns, 4096));
+      }
+    } catch (const std::exception& e) {
+      log().error("{}: {}", p.source_file("lockstep.sources"), e.what());
+      return node::CallbackResult::kFailure;
+    }
     commands_ = run_->commands();
     using namespace registry::topic;
     clock_pub_ = create_publisher<v1::Clock>(kClock);
@@ -157,6 +203,18 @@ class SimulationNode : public node::Node {
 
   void on_command(const v1::JointCommand& m) {
     std::lock_guard lock(commands_mutex_);
+    if (mode_ == "lockstep") {
+      // A lock-step source's goals wait for the period they belong to (apply_lockstep_goals).
+      const auto it = goals_.find(m.source());
+      if (it != goals_.end()) {
+        if (!it->second.push(m.header().stamp_ns(), m)) {
+          ++rejected_commands_;
+          log().warn("goals from '{}' stamped {} ns arrived after newer ones: dropped", m.source(), m.header().stamp_ns());
+        }
+        commands_cv_.notify_all();
+        return;
+      }
+    }
     try {
       sim::apply_joint_command(robot_, m, commands_);
     } catch (const std::exception& e) {
@@ -166,18 +224,32 @@ class SimulationNode : public node::Node {
       }
       return;
     }
-    auto& latest = answered_[m.source()];
-    latest = std::max(latest, m.header().stamp_ns());
-    commands_cv_.notify_all();
   }
 
-  // True once every lock-step source has sent goals stamped at or after `stamp_ns`.
+  // True once every lock-step source has sent its goals for the period at `stamp_ns`.
   bool answered(std::int64_t stamp_ns) const {
     for (const auto& s : sources_) {
-      const auto it = answered_.find(s);
-      if (it == answered_.end() || it->second < stamp_ns) return false;
+      const auto& g = goals_.at(s.name);
+      if (!g.complete(stamp_ns)) return false;
     }
     return true;
+  }
+
+  // Each source's newest goals for the period at `stamp_ns`, in the configured order.
+  void apply_lockstep_goals(std::int64_t stamp_ns) {
+    for (const auto& s : sources_) {
+      auto& g = goals_.at(s.name);
+      const v1::JointCommand* m = g.at(stamp_ns);
+      if (!m || g.stamp_at_front() == applied_[s.name]) continue;
+      applied_[s.name] = g.stamp_at_front();
+      try {
+        sim::apply_joint_command(robot_, *m, commands_);
+      } catch (const std::exception& e) {
+        ++rejected_commands_;
+        if (rejected_commands_ <= 5 || rejected_commands_ % 1000 == 0)
+          log().warn("{} (from '{}'; {} rejected so far)", e.what(), m->source(), rejected_commands_);
+      }
+    }
   }
 
   void publish_measurements() {
@@ -205,6 +277,9 @@ class SimulationNode : public node::Node {
       if (auto loan = tof_pub_->loan()) {
         const std::uint32_t mask = run_->render_tof(**loan, true);
         (*loan)->header.stamp_ns = sim::to_ns(m.t);
+        // The neck's encoder reading of this period, as the period's joint states report it.
+        (*loan)->neck_angle = neck_joint_ >= 0 ? static_cast<float>(m.joints[static_cast<std::size_t>(neck_joint_)].position)
+                                               : std::numeric_limits<float>::quiet_NaN();
         (*loan)->header.seq = tof_seq_++;
         (*loan)->header.checksum = 0;
         if (mask != 0) tof_pub_->publish(std::move(*loan));
@@ -236,6 +311,7 @@ class SimulationNode : public node::Node {
     const auto timeout = std::chrono::duration<double>(p.get_double("lockstep.timeout"));
     const double rtf_target = p.get_double("real_time_factor");
     const bool lockstep = mode_ == "lockstep" && !sources_.empty();
+    if (lockstep) publish_clock(0);  // says lock-step before the first measurements (Node::lockstep())
     std::this_thread::sleep_for(std::chrono::duration<double>(p.get_double("start_delay")));
     const auto wall_start = Clock::now();
     auto window_start = wall_start;
@@ -264,6 +340,7 @@ class SimulationNode : public node::Node {
           }
         }
         first = false;
+        if (lockstep) apply_lockstep_goals(stamp);
         const sim::CommandResult r = run_->set_commands(commands_);
         if (!r.ok()) log().warn("plant refused the goals (joint {})", r.rejected_joint);
       }
@@ -322,13 +399,14 @@ class SimulationNode : public node::Node {
   robot::RobotDescription robot_;
   std::unique_ptr<sim::Runner> run_;
   std::string mode_;
-  std::vector<std::string> sources_;
   std::uint64_t ground_truth_every_ = 1;
 
   std::mutex commands_mutex_;
   std::condition_variable_any commands_cv_;
   std::vector<sim::JointCommand> commands_;
-  std::map<std::string, std::int64_t> answered_;
+  std::vector<LockstepSource> sources_;
+  std::map<std::string, node::StampedStream<v1::JointCommand>> goals_;  // lock-step sources' goals by stamp
+  std::map<std::string, std::int64_t> applied_;                          // stamp of each source's goals applied last
   std::uint64_t rejected_commands_ = 0;
 
   std::mutex annotations_mutex_;
@@ -346,6 +424,7 @@ class SimulationNode : public node::Node {
   std::unique_ptr<Publisher<v1::Goal>> goal_pub_;
   std::unique_ptr<ipc::FramePublisher<ipc::PointCloudFrame>> tof_pub_;
   std::uint64_t tof_seq_ = 0;
+  int neck_joint_ = -1;  // robot joint index of the neck (-1: none)
   std::unique_ptr<ipc::Subscriber<v1::JointCommand>> command_sub_;
   std::unique_ptr<ipc::Subscriber<v1::Annotation>> annotation_sub_;
 

@@ -144,7 +144,7 @@ TEST(DynamixelHal, ShutdownLeavesTheServosInTheConfiguredState) {
   for (int id : kLegIds) EXPECT_FALSE(rig.emulator->torque_enabled(static_cast<std::uint8_t>(id))) << "id " << id;
 }
 
-TEST(DynamixelHal, SimBackendForwardsMergedGoalsWithTheIncomingStampAndSource) {
+TEST(DynamixelHal, SimBackendForwardsEachWritersOwnGoalsWithTheIncomingStampAndSource) {
   const auto cfg = write_config("dxl_sim", "backend: sim\n");
   Peer peer;
   // The fake simulation: publishes the plant's joint states, records the goals it receives.
@@ -204,13 +204,16 @@ TEST(DynamixelHal, SimBackendForwardsMergedGoalsWithTheIncomingStampAndSource) {
   ASSERT_TRUE(first && second);
   EXPECT_EQ(first->header().stamp_ns(), 1'100'000'000);
   EXPECT_EQ(second->header().stamp_ns(), 1'105'000'000);
-  std::map<std::string, v1::JointCommand::Joint> merged;
-  for (const auto& j : second->joints()) merged[j.name()] = j;
-  ASSERT_EQ(merged.size(), 23u);  // every joint: commanded ones and the held rest
-  EXPECT_DOUBLE_EQ(merged["lf_knee"].position(), 1.0);
-  EXPECT_DOUBLE_EQ(merged["rf_knee"].position(), 2.5);  // clamped to the description's limit
-  EXPECT_DOUBLE_EQ(merged["neck_pitch"].position(), -0.3);
-  EXPECT_DOUBLE_EQ(merged["lh_knee"].position(), 0.1);  // held where the plant reported it
+  // Only the joints each writer named: the simulation applies each lock-step writer's goals at
+  // a period of its own, so one writer's message must not carry another's.
+  std::map<std::string, v1::JointCommand::Joint> legs, neck;
+  for (const auto& j : first->joints()) legs[j.name()] = j;
+  for (const auto& j : second->joints()) neck[j.name()] = j;
+  ASSERT_EQ(legs.size(), 2u);
+  EXPECT_DOUBLE_EQ(legs["lf_knee"].position(), 1.0);
+  EXPECT_DOUBLE_EQ(legs["rf_knee"].position(), 2.5);  // clamped to the description's limit
+  ASSERT_EQ(neck.size(), 1u);
+  EXPECT_DOUBLE_EQ(neck["neck_pitch"].position(), -0.3);
   EXPECT_GE(peer.states(), sent - 2);  // one /sensors/joint_states per /sim/hw/joint_states
   const auto st = peer.last_state();
   ASSERT_TRUE(st);

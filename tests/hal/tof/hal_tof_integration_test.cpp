@@ -51,6 +51,7 @@ struct Cloud {
   bool checksum_ok = false;
   std::string frame_id;
   std::array<PointXyz, kSensors> pixel0{}, pixel1{};  // pixels (0, 0) and (1, 0) of each sensor
+  float neck_angle = 0;                               // the angle it was fused with
   bool rows_nan[kSensors] = {};                       // every point of the sensor's rows NaN
 };
 
@@ -104,6 +105,7 @@ class Watcher {
     c.width = f.width;
     c.height = f.height;
     c.mask = f.sensor_mask;
+    c.neck_angle = f.neck_angle;
     c.frame_id = f.header.frame_id;
     c.checksum_ok = f.header.checksum != 0 &&
                     f.header.checksum == ipc::frame_checksum(std::as_bytes(std::span(f.points, f.point_count())));
@@ -229,6 +231,7 @@ TEST(HalTof, SimBackendFusesTheSimulatedSensorFramesAndRefusesMalformedOnes) {
     f.width = 224;
     f.height = height;
     f.sensor_mask = 0b0101;
+    f.neck_angle = NAN;  // not carried: the head pose from the joint states (none: neck.angle 0)
     f.header.stamp_ns = stamp;
     for (int s = 0; s < kSensors; ++s)
       for (int k = 0; k < kSensorPoints; ++k)
@@ -263,7 +266,7 @@ TEST(HalTof, SimBackendFusesTheSimulatedSensorFramesAndRefusesMalformedOnes) {
   EXPECT_NE(warn->health_message().find(std::string(topic::kSimTofFrames)), std::string::npos);
 }
 
-TEST(HalTof, NeckAngleFromJointStatesMovesTheHeadsExtrinsics) {
+TEST(HalTof, NeckAngleFromJointStatesOrCarriedByTheFrameMovesTheHeadsExtrinsics) {
   Watcher watch;
   ipc::Participant sim("fake_simulation");
   ipc::FramePublisher<PointCloudFrame> pub(sim, registry::require_topic(topic::kSimTofFrames));
@@ -276,22 +279,38 @@ TEST(HalTof, NeckAngleFromJointStatesMovesTheHeadsExtrinsics) {
   neck->set_position(0.4);
   const Eigen::Vector3d target = expected_in_base(1, {1.5, 0, 0}, 0.4);
   ASSERT_GT((target - expected_in_base(1, {1.5, 0, 0}, 0.0)).norm(), 0.3);
-  bool moved = eventually([&] {
-    joints.publish(js);
+  auto send = [&](float carried) {
     auto loan = pub.loan();
     if (!loan) return false;
     PointCloudFrame& f = **loan;
     f.width = 224;
     f.height = 684;
     f.sensor_mask = 0xF;
+    f.neck_angle = carried;
     f.header.stamp_ns = 1;
     std::fill(f.points, f.points + PointCloudFrame::kMaxPoints, PointXyz{1.5f, 0, 0});
     pub.publish(std::move(*loan));
     std::this_thread::sleep_for(30ms);
+    return true;
+  };
+  bool moved = eventually([&] {
+    joints.publish(js);
+    if (!send(NAN)) return false;
     const auto clouds = watch.clouds();
-    return !clouds.empty() && (vec(clouds.back().pixel0[1]) - target).norm() < 1e-4;
+    return !clouds.empty() && (vec(clouds.back().pixel0[1]) - target).norm() < 1e-4 && clouds.back().neck_angle == 0.4f;
   }, 20s);
   EXPECT_TRUE(moved) << service.output();
+  // A frame that carries the neck's reading at its capture (the simulation's do) is fused with
+  // that one, whatever the last joint state said, and says so.
+  const Eigen::Vector3d carried_target = expected_in_base(1, {1.5, 0, 0}, -0.2);
+  bool carried = eventually([&] {
+    joints.publish(js);
+    if (!send(-0.2f)) return false;
+    const auto clouds = watch.clouds();
+    return !clouds.empty() && (vec(clouds.back().pixel0[1]) - carried_target).norm() < 1e-4 &&
+           clouds.back().neck_angle == -0.2f;
+  }, 20s);
+  EXPECT_TRUE(carried) << service.output();
 }
 
 TEST(HalTof, ReplayOfAMissingDirectoryFailsConfigurationWithTheReason) {

@@ -56,7 +56,7 @@ void fill_frame(ipc::PointCloudFrame& f, std::uint64_t seq, std::mt19937& rng) {
   f.width = ipc::PointCloudFrame::kSensorWidth;
   f.height = ipc::PointCloudFrame::kSensorHeight * ipc::PointCloudFrame::kSensors;
   f.sensor_mask = 0xF;
-  f.reserved = 0;
+  f.neck_angle = 0;
   std::uniform_real_distribution<float> d(-4.f, 4.f);
   const float base = d(rng);
   for (std::size_t i = 0; i < f.point_count(); ++i) {

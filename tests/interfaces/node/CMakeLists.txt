@@ -4,6 +4,7 @@ felis_test(node_lifecycle_test SOURCES lifecycle_test.cpp LINK felis_node_core)
 felis_test(node_clock_test SOURCES clock_test.cpp LINK felis_node_core)
 felis_test(node_loop_stats_test SOURCES loop_stats_test.cpp LINK felis_node_core)
 felis_test(node_executor_test SOURCES executor_test.cpp LINK felis_node_core)
+felis_test(node_stamped_stream_test SOURCES stamped_stream_test.cpp LINK felis_node_core)
 felis_test(node_logging_test SOURCES logging_test.cpp LINK felis_node_core)
 
 # The DDS-backed Node as a real process (the example nodes), driven over real topics.

@@ -5,14 +5,18 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "felis/process/child_process.h"
+#include "felis/record/mcap.h"
 #include "felis/registry/topic_registry.h"
+#include "felis/v1/actuation.pb.h"
 
 using namespace std::chrono_literals;
 using felis::process::ChildProcess;
@@ -45,7 +49,7 @@ TEST(FelisCli, EverySubcommandHasHelpAndExitsZero) {
   for (const std::vector<std::string>& cmd :
        {std::vector<std::string>{}, {"topic"}, {"topic", "list"}, {"topic", "echo"}, {"topic", "hz"}, {"node"},
         {"node", "list"}, {"shm"}, {"shm", "clean"}, {"bench"}, {"bench", "ipc"}, {"bench", "sim"},
-        {"record"}, {"launch"}, {"deploy"}, {"sim"}, {"sim", "run"}}) {
+        {"record"}, {"launch"}, {"deploy"}, {"sim"}, {"sim", "run"}, {"log"}, {"log", "compare"}}) {
     auto args = cmd;
     args.push_back("--help");
     const auto r = felis_cli(args);
@@ -239,4 +243,56 @@ TEST(FelisCli, SimRunNavigateReachesTheGoalBehindAWallAndRefusesAScenarioWithout
   const auto no_goal = felis_cli({"sim", "run", std::string(FELIS_SCENARIOS) + "/flat_walk.yaml", "--motion", "navigate"});
   EXPECT_EQ(no_goal.status, 2);
   EXPECT_NE(no_goal.out.find("has no goal"), std::string::npos) << no_goal.out;
+}
+
+namespace {
+
+// A log of joint commands from two writers, (stamp s, position) each, written in the given order.
+std::string command_log(const std::string& name, const std::vector<std::tuple<std::string, int, double>>& commands) {
+  const std::string path = "/tmp/felis_cli_" + name + "_" + std::to_string(getpid()) + ".mcap";
+  felis::record::McapWriter w(path);
+  const auto schema = felis::record::file_descriptor_set(felis::v1::JointCommand::descriptor());
+  const auto channel = w.add_channel(w.add_schema("felis.v1.JointCommand", "protobuf", schema), "/actuators/joint_commands",
+                                     "protobuf");
+  std::uint32_t seq = 0;
+  for (const auto& [source, stamp_s, position] : commands) {
+    felis::v1::JointCommand c;
+    c.mutable_header()->set_stamp_ns(std::int64_t{stamp_s} * 1'000'000'000);
+    c.set_source(source);
+    auto* j = c.add_joints();
+    j->set_name(source == "attention" ? "neck_pitch" : "lf_knee");
+    j->set_position(position);
+    const std::string bytes = c.SerializeAsString();
+    ++seq;
+    w.write(channel, seq, 1'000'000'000ull * (100 + seq), 0,
+            std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  }
+  w.close();
+  return path;
+}
+
+}  // namespace
+
+TEST(FelisCli, LogCompareTellsIdenticalRunsFromDifferentOnesWhateverTheWritersInterleaving) {
+  const auto a = command_log("a", {{"locomotion", 1, 0.5}, {"attention", 1, -0.2}, {"locomotion", 2, 0.6}});
+  const auto b = command_log("b", {{"attention", 1, -0.2}, {"locomotion", 1, 0.5}, {"locomotion", 2, 0.6}});
+  const auto c = command_log("c", {{"locomotion", 1, 0.5}, {"attention", 1, -0.2}, {"locomotion", 2, 0.7}});
+  const auto same = felis_cli({"log", "compare", a, b});
+  EXPECT_EQ(same.status, 0) << same.out;
+  EXPECT_NE(same.out.find("/actuators/joint_commands: 3 messages, identical"), std::string::npos) << same.out;
+  const auto differ = felis_cli({"log", "compare", a, c});
+  EXPECT_EQ(differ.status, 1) << differ.out;
+  EXPECT_NE(differ.out.find("differ from stamp 2.000 s on (2 and 2 identical messages before)"), std::string::npos)
+      << differ.out;
+  const auto absent = felis_cli({"log", "compare", a, b, "--topic", "/sensors/imu"});
+  EXPECT_EQ(absent.status, 1) << absent.out;
+  EXPECT_NE(absent.out.find("/sensors/imu: in neither log"), std::string::npos) << absent.out;
+  const std::string text = "/tmp/felis_cli_not_a_log_" + std::to_string(getpid()) + ".txt";
+  std::ofstream(text) << "not an mcap file\n";
+  const auto bad = felis_cli({"log", "compare", a, text});
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find(text), std::string::npos) << bad.out;
+  const auto missing = felis_cli({"log", "compare", a, "/no/such.mcap"});
+  EXPECT_EQ(missing.status, 2) << missing.out;
+  for (const auto& f : {a, b, c, text}) std::remove(f.c_str());
 }

@@ -55,6 +55,12 @@ export class MapPanel {
     const estimate = this.estimate;
     byTime(this.goals);
     byTime(this.paths);
+    // In lock-step the planner repeats its path with every pose (and says UNSPECIFIED before its
+    // first plan): a plan is a path that differs from the one before it.
+    const same = (a, b) =>
+      a.status === b.status && a.poses.length === b.poses.length && a.poses.every((q, i) => q.x === b.poses[i].x && q.y === b.poses[i].y);
+    const unplanned = (p) => ["", "0", "UNSPECIFIED"].includes(p.status);
+    this.paths = this.paths.filter((p, i, all) => !unplanned(p) && (i === 0 || !same(p, all[i - 1])));
     this.obstacles = this.obstacles.filter((o) => o.present);
     const noPaths = this.paths.filter((p) => !p.poses.length).length;
     this.p.counts({

@@ -4,6 +4,10 @@
 // latest pose, and plans from the pose to the goal on events only: a new goal, an obstacle whose
 // inflated footprint crosses the current path, the robot off the path, a map change while no
 // valid path exists (or one that blocks the current path). Never on a timer.
+// In lock-step (/clock says so; stamped_stream.h) each pose is answered once the affordances up
+// to its stamp minus lockstep.affordance_delay are in, those first, with the pose's stamp as the
+// time; the path is then published for every pose (stamped with it, the same path again when
+// nothing changed), so that the behaviour knows it has every path up to a stamp.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +28,7 @@
 
 #include "felis/cognitive_map/cognitive_map.h"
 #include "felis/node/node.h"
+#include "felis/node/stamped_stream.h"
 #include "felis/planner/graph_search.h"
 #include "felis/planner/neural_planner.h"
 #include "felis/planner/planner.h"
@@ -179,6 +184,11 @@ class PlannerService : public node::Node {
                  "Added to an obstacle's half-size: the body's half-width (Embodiment::obstacle_margin)");
     s.add_double("off_path_distance", 0.5, Range::positive(), "m",
                  "The robot farther than this from the current path: replan from where it is");
+    s.add_double("lockstep.affordance_delay", 0.1, Range::closed(0.001, 10), "s",
+                 "In lock-step: a pose at t is answered with the affordances stamped at or before t minus this (at "
+                 "least the ToF period)");
+    s.add_double("lockstep.timeout", 1.0, Range::closed(0.01, 60), "s",
+                 "In lock-step: wall time a pose waits for the affordances");
     s.add_double("obstacle_forget_time", 0.0, Range::at_least(0), "s",
                  "An obstacle track not reported for this long leaves the map (0: never)");
     s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
@@ -275,6 +285,10 @@ class PlannerService : public node::Node {
     off_path_distance_ = p.get_double("off_path_distance");
     obstacle_update_distance_ = p.get_double("obstacle_update_distance");
     obstacle_forget_time_ = seconds(p.get_double("obstacle_forget_time"));
+    affordance_stream_ = node::StampedStream<v1::Affordances>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(seconds(p.get_double("lockstep.affordance_delay"))).count(), 256);
+    lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
+    pending_.clear();
     obstacle_seen_.clear();
     experience_step_ = p.get_double("experience_step");
     fall_tilt_ = p.get_double("fall_tilt") * std::numbers::pi / 180.0;
@@ -309,10 +323,17 @@ class PlannerService : public node::Node {
     path_pub_ = create_publisher<v1::Path>(topic::kPath);
     map_pub_ = create_publisher<v1::CognitiveMap>(topic::kCognitiveMap);
     goal_sub_ = create_subscription<v1::Goal>(topic::kGoal, [this](const v1::Goal& m) { on_goal(m); });
-    pose_sub_ = create_subscription<v1::PoseWithCovariance>(
-        topic::kPose, [this](const v1::PoseWithCovariance& m) { on_pose(m); });
-    affordances_sub_ = create_subscription<v1::Affordances>(
-        topic::kAffordances, [this](const v1::Affordances& m) { on_affordances(m); });
+    pose_sub_ = create_subscription<v1::PoseWithCovariance>(topic::kPose, [this](const v1::PoseWithCovariance& m) {
+      if (!lockstep()) return on_pose(m);
+      pending_.push(m, std::chrono::steady_clock::now());
+      answer_pending();
+    });
+    affordances_sub_ = create_subscription<v1::Affordances>(topic::kAffordances, [this](const v1::Affordances& m) {
+      if (!lockstep()) return on_affordances(m);
+      if (!affordance_stream_.push(m.header().stamp_ns(), m))
+        throw std::invalid_argument(fmt::format("affordances stamped {} ns, older than the newest taken", m.header().stamp_ns()));
+      answer_pending();
+    });
     if (p.get_bool("lrf_sweeps"))
       sweep_sub_ = create_subscription<v1::LaserSweep>(topic::kLrfSweep,
                                                       [this](const v1::LaserSweep& m) { on_sweep(m); });
@@ -322,7 +343,7 @@ class PlannerService : public node::Node {
     const double rate = registry::require_topic(topic::kCognitiveMap).nominal_rate_hz;
     map_period_ = seconds(rate > 0 ? 1.0 / rate : 1.0);
     housekeeping_ = create_timer("housekeeping", 250ms, [this](const node::TimerTick&) {
-      forget_obstacles();
+      if (!lockstep()) forget_obstacles();
       publish_map_if_due();
       update_health();
     });
@@ -381,6 +402,48 @@ class PlannerService : public node::Node {
     log().info("goal {}: ({:.3f}, {:.3f}) in map", m.header().seq(), m.target().position().x(),
                m.target().position().y());
     plan("new goal");
+  }
+
+  // The time of the planner's events: in lock-step the stamp of the pose being answered.
+  node::Time event_time() const { return lockstep() ? node::Time(std::chrono::nanoseconds(answering_ns_)) : now(); }
+
+  // Lock-step: each pose whose affordances are in, in order, with those first; then the path.
+  void answer_pending() {
+    pending_.drain(
+        [this](const v1::PoseWithCovariance& m) { return affordance_stream_.complete(m.header().stamp_ns()); },
+        [this](const v1::PoseWithCovariance& m) {
+          answering_ns_ = m.header().stamp_ns();
+          const std::uint64_t published = paths_published_;
+          affordance_stream_.take_until(answering_ns_, [this](const v1::Affordances& a) {
+            try {
+              on_affordances(a);
+            } catch (const std::exception& e) {
+              log().warn("affordances at {} ns: {}", a.header().stamp_ns(), e.what());
+            }
+          });
+          forget_obstacles();
+          try {
+            on_pose(m);
+          } catch (const std::exception& e) {
+            log().warn("pose at {} ns: {}", answering_ns_, e.what());
+          }
+          if (paths_published_ == published) {
+            if (!have_path_msg_) {  // nothing planned yet (no goal or map): say so, the behaviour stands
+              path_msg_.mutable_header()->set_frame_id(kMapFrame);
+              path_msg_.set_planner(std::string(planner_->name()));
+              path_msg_.set_status(v1::PLANNER_STATUS_UNSPECIFIED);
+            }
+            path_msg_.mutable_header()->set_stamp_ns(answering_ns_);
+            path_pub_->publish(path_msg_, ipc::Stamp::kKeep);
+          }
+        },
+        std::chrono::steady_clock::now(), lockstep_timeout_);
+    if (pending_.timeouts() > reported_timeouts_) {
+      reported_timeouts_ = pending_.timeouts();
+      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
+        log().warn("lock-step: a pose waited {:.0f} ms for the affordances ({} so far); answered with what there was",
+                   std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
+    }
   }
 
   void on_pose(const v1::PoseWithCovariance& m) {
@@ -457,7 +520,7 @@ class PlannerService : public node::Node {
     bool blocks_path = false;
     std::vector<std::uint32_t> blocking;
     for (const auto& ob : m.obstacles()) {
-      obstacle_seen_[ob.id()] = now();
+      obstacle_seen_[ob.id()] = event_time();
       const Eigen::Vector3d size = vec(ob.size());
       if ((size.array() < 0).any())
         throw std::invalid_argument("obstacle " + std::to_string(ob.id()) + ": negative size");
@@ -497,7 +560,7 @@ class PlannerService : public node::Node {
     if (obstacle_forget_time_.count() <= 0) return;
     bool forgot = false;
     for (auto it = obstacle_seen_.begin(); it != obstacle_seen_.end();) {
-      if (now() - it->second <= obstacle_forget_time_) {
+      if (event_time() - it->second <= obstacle_forget_time_) {
         ++it;
         continue;
       }
@@ -708,7 +771,15 @@ class PlannerService : public node::Node {
       msg.set_cost(result.cost);
       msg.set_neurons_on_path(static_cast<std::uint32_t>(result.vertices.size()));
     }
-    path_pub_->publish(msg);
+    if (lockstep()) {
+      msg.mutable_header()->set_stamp_ns(answering_ns_);
+      path_pub_->publish(msg, ipc::Stamp::kKeep);
+    } else {
+      path_pub_->publish(msg);
+    }
+    path_msg_ = msg;
+    have_path_msg_ = true;
+    ++paths_published_;
     published_for_goal_ = true;
     const double ms = std::chrono::duration<double, std::milli>(result.time).count();
     if (result.ok())
@@ -812,6 +883,14 @@ class PlannerService : public node::Node {
   bool map_published_ = false;
 
   std::unique_ptr<Publisher<v1::Path>> path_pub_;
+  node::StampedStream<v1::Affordances> affordance_stream_;
+  node::PendingTriggers<v1::PoseWithCovariance> pending_;
+  std::chrono::steady_clock::duration lockstep_timeout_{};
+  std::uint64_t reported_timeouts_ = 0;
+  std::int64_t answering_ns_ = 0;  // lock-step: stamp of the pose being answered
+  v1::Path path_msg_;              // the last path published
+  bool have_path_msg_ = false;
+  std::uint64_t paths_published_ = 0;
   std::unique_ptr<Publisher<v1::CognitiveMap>> map_pub_;
   std::unique_ptr<ipc::Subscriber<v1::Goal>> goal_sub_;
   std::unique_ptr<ipc::Subscriber<v1::PoseWithCovariance>> pose_sub_;

@@ -4,6 +4,9 @@
 // arrival, off the path or with a stale pose the provision says STAND (S_STIM 0), which the
 // locomotion service turns into the stand posture; when this node stops publishing, the provision
 // expires after the topic's deadline (250 ms) and locomotion stands as well.
+// In lock-step (/clock says so; stamped_stream.h) the provision answers each pose instead of the
+// timer, stamped with it, once the planner's paths up to the pose's stamp minus
+// lockstep.path_delay are in (the planner answers every pose with a path).
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -17,6 +20,7 @@
 #include "felis/behavior/config.h"
 #include "felis/behavior/path_follower.h"
 #include "felis/node/node.h"
+#include "felis/node/stamped_stream.h"
 #include "felis/v1/locomotion.pb.h"
 #include "felis/v1/navigation.pb.h"
 
@@ -43,6 +47,11 @@ class BehaviorService : public node::Node {
     declare_path_follower_params(s);
     s.add_double("rate", 20.0, Range::closed(1, 200), "Hz", "Walking provisions per second");
     s.add_string("frame", "map", "Frame of the pose and the path (both must be in it)");
+    s.add_double("lockstep.path_delay", 0.1, Range::closed(0.001, 10), "s",
+                 "In lock-step: a pose at t is answered with the paths stamped at or before t minus this (at least "
+                 "the pose period)");
+    s.add_double("lockstep.timeout", 1.0, Range::closed(0.01, 60), "s",
+                 "In lock-step: wall time a pose waits for the paths");
     return s;
   }
 
@@ -58,10 +67,24 @@ class BehaviorService : public node::Node {
       return node::CallbackResult::kFailure;
     }
     frame_ = p.get_string("frame");
+    path_stream_ = node::StampedStream<v1::Path>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(p.get_double("lockstep.path_delay"))).count(), 256);
+    lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(p.get_double("lockstep.timeout")));
+    pending_.clear();
     provision_pub_ = create_publisher<v1::WalkingProvision>(topic::kWalkingProvision);
-    pose_sub_ = create_subscription<v1::PoseWithCovariance>(
-        topic::kPose, [this](const v1::PoseWithCovariance& m) { on_pose(m); });
-    path_sub_ = create_subscription<v1::Path>(topic::kPath, [this](const v1::Path& m) { on_path(m); });
+    pose_sub_ = create_subscription<v1::PoseWithCovariance>(topic::kPose, [this](const v1::PoseWithCovariance& m) {
+      on_pose(m, !lockstep());
+      if (!lockstep()) return;
+      pending_.push(m, std::chrono::steady_clock::now());
+      answer_pending();
+    });
+    path_sub_ = create_subscription<v1::Path>(topic::kPath, [this](const v1::Path& m) {
+      if (!lockstep()) return on_path(m);
+      if (!path_stream_.push(m.header().stamp_ns(), m))
+        throw std::invalid_argument(fmt::format("path stamped {} ns, older than the newest taken", m.header().stamp_ns()));
+      answer_pending();
+    });
     goal_sub_ = create_subscription<v1::Goal>(topic::kGoal, [this](const v1::Goal& m) { on_goal(m); });
     const auto period = std::chrono::duration<double>(1.0 / p.get_double("rate"));
     timer_ = create_timer("provision", std::chrono::duration_cast<node::Duration>(period),
@@ -89,13 +112,39 @@ class BehaviorService : public node::Node {
   }
 
  private:
-  void on_pose(const v1::PoseWithCovariance& m) {
+  // Lock-step: each pose whose paths are in, in order, answered with a provision stamped with it.
+  void answer_pending() {
+    pending_.drain([this](const v1::PoseWithCovariance& m) { return path_stream_.complete(m.header().stamp_ns()); },
+                   [this](const v1::PoseWithCovariance& m) {
+                     const std::int64_t t = m.header().stamp_ns();
+                     path_stream_.take_until(t, [this](const v1::Path& path) {
+                       try {
+                         on_path(path);
+                       } catch (const std::exception& e) {
+                         log().warn("path at {} ns: {}", path.header().stamp_ns(), e.what());
+                       }
+                     });
+                     on_pose(m, true);
+                     tick(t);
+                   },
+                   std::chrono::steady_clock::now(), lockstep_timeout_);
+    if (pending_.timeouts() > reported_timeouts_) {
+      reported_timeouts_ = pending_.timeouts();
+      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
+        log().warn("lock-step: a pose waited {:.0f} ms for the paths ({} so far); answered with what there was",
+                   std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
+    }
+  }
+
+  // Checks `m`; takes it as the pose only with `apply`.
+  void on_pose(const v1::PoseWithCovariance& m, bool apply) {
     if (m.header().frame_id() != frame_) {
       throw std::invalid_argument("pose in frame '" + m.header().frame_id() + "', expected '" + frame_ + "'");
     }
     const auto& q = m.pose().orientation();
     const double x = m.pose().position().x(), y = m.pose().position().y(), yaw = yaw_of(q);
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw)) throw std::invalid_argument("pose not finite");
+    if (!apply) return;
     inputs_.pose = {x, y, yaw};
     inputs_.pose_time = static_cast<double>(m.header().stamp_ns()) * 1e-9;
   }
@@ -109,6 +158,12 @@ class BehaviorService : public node::Node {
   }
 
   void on_path(const v1::Path& m) {
+    // In lock-step the planner repeats its path with every pose: the same one again is no news.
+    if (lockstep() && have_path_ && m.status() == last_path_.status() && m.goal_seq() == last_path_.goal_seq() &&
+        m.cost() == last_path_.cost() && same_waypoints(m, last_path_))
+      return;
+    last_path_ = m;
+    have_path_ = true;
     if (m.status() != v1::PLANNER_STATUS_EXACT_SOLUTION || m.poses_size() == 0) {
       clear_path(state_);
       log().info("planner: {} (no path): standing", v1::PlannerStatus_Name(m.status()));
@@ -130,19 +185,30 @@ class BehaviorService : public node::Node {
                waypoints.size(), m.cost());
   }
 
-  void tick() {
+  static bool same_waypoints(const v1::Path& a, const v1::Path& b) {
+    if (a.poses_size() != b.poses_size()) return false;
+    for (int i = 0; i < a.poses_size(); ++i) {
+      const auto &p = a.poses(i).position(), &q = b.poses(i).position();
+      if (p.x() != q.x() || p.y() != q.y() || p.z() != q.z()) return false;
+    }
+    return true;
+  }
+
+  // One provision: at the pose's stamp in lock-step (stamp_ns), else now.
+  void tick(std::optional<std::int64_t> stamp_ns = std::nullopt) {
     if (state() != node::State::kActive) return;
-    inputs_.time = seconds_of(now());
+    if (lockstep() && !stamp_ns) return;  // lock-step: provisions answer poses
+    inputs_.time = stamp_ns ? static_cast<double>(*stamp_ns) * 1e-9 : seconds_of(now());
     last_ = step_path_follower(follower_params_, state_, inputs_);
     if (last_.status != last_status_) {
       log().info("{} -> {} ({:.2f} m to go, {:.2f} m off the path)", to_string(last_status_), to_string(last_.status),
                  last_.distance_to_go, last_.cross_track);
       last_status_ = last_.status;
     }
-    publish(last_.provision);
+    publish(last_.provision, stamp_ns);
   }
 
-  void publish(const Provision& p) {
+  void publish(const Provision& p, std::optional<std::int64_t> stamp_ns = std::nullopt) {
     if (!provision_pub_) return;
     msg_.mutable_header()->set_frame_id("base_link");
     msg_.set_sagittal_speed(p.stand ? 0.0 : p.sagittal_speed);
@@ -150,7 +216,12 @@ class BehaviorService : public node::Node {
     msg_.set_turning_rate(p.stand ? 0.0 : p.turning_rate);
     msg_.set_speed_stimulus(p.stand ? 0.0 : p.speed_stimulus);
     msg_.set_gait_hint(p.stand ? v1::GAIT_HINT_STAND : v1::GAIT_HINT_UNSPECIFIED);
-    provision_pub_->publish(msg_);
+    if (stamp_ns) {
+      msg_.mutable_header()->set_stamp_ns(*stamp_ns);
+      provision_pub_->publish(msg_, ipc::Stamp::kKeep);
+    } else {
+      provision_pub_->publish(msg_);
+    }
   }
 
   void update_health() {
@@ -177,6 +248,12 @@ class BehaviorService : public node::Node {
   std::unique_ptr<ipc::Subscriber<v1::PoseWithCovariance>> pose_sub_;
   std::unique_ptr<ipc::Subscriber<v1::Path>> path_sub_;
   std::unique_ptr<ipc::Subscriber<v1::Goal>> goal_sub_;
+  node::StampedStream<v1::Path> path_stream_;
+  node::PendingTriggers<v1::PoseWithCovariance> pending_;
+  std::chrono::steady_clock::duration lockstep_timeout_{};
+  std::uint64_t reported_timeouts_ = 0;
+  v1::Path last_path_;  // the last path taken (lock-step: repeats of it are skipped)
+  bool have_path_ = false;
 };
 
 }  // namespace felis::behavior

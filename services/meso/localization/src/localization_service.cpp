@@ -7,6 +7,12 @@
 // go into a short ring buffer by stamp. Each TopologyGraph frame is matched from the prior
 // map->odom x odom->base_link(nearest odometry sample to the frame's stamp); the corrected
 // map->base_link then sets map->odom. Frames REP-105: map, odom, base_link.
+//
+// In lock-step (/clock says so; stamped_stream.h) the ticks, IMU samples, foot contacts and
+// topology frames are taken in stamp order whatever order they arrived in: a tick at t waits for
+// the IMU and feet stamped t and for the topology up to t - lockstep.topology_delay, the frames
+// up to there are matched first, and the pose is published on a grid of lockstep.pose_period
+// from the ticks (stamped with the tick), so that two runs publish the same poses.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -29,6 +35,7 @@
 #include "felis/localization/leg_odometry.h"
 #include "felis/localization/topology_matcher.h"
 #include "felis/node/node.h"
+#include "felis/node/stamped_stream.h"
 #include "felis/robot/robot_description.h"
 #include "felis/v1/navigation.pb.h"
 #include "felis/v1/perception.pb.h"
@@ -151,6 +158,13 @@ class LocalizationService : public node::Node {
                  "IMU sample older than this at a joint state (stamps): the tick is an IMU dropout");
     s.add_double("feet_timeout", 0.1, Range::closed(0.001, 10), "s",
                  "Foot contacts older than this at a joint state (stamps): the tick is a foot board dropout");
+    s.add_double("lockstep.topology_delay", 0.1, Range::closed(0.001, 10), "s",
+                 "In lock-step: a tick at t is matched against the topology frames stamped at or before t minus "
+                 "this (at least the ToF period)");
+    s.add_double("lockstep.pose_period", 0.05, Range::closed(0.001, 10), "s",
+                 "In lock-step: a pose every this much of the ticks' stamps (instead of pose_rate and the frames)");
+    s.add_double("lockstep.timeout", 1.0, Range::closed(0.01, 60), "s",
+                 "In lock-step: wall time a joint state waits for its IMU, feet and topology");
     s.add_bool("use_joint_velocities", true,
                "Twist and slip test from the joint velocities (leg Jacobian); false: from the step over dt");
 
@@ -327,17 +341,35 @@ class LocalizationService : public node::Node {
     full_map_every_ = p.get_int("full_map_every");
     max_map_nodes_ = static_cast<std::size_t>(p.get_int("max_map_nodes"));
     reset_estimate();
+    imu_stream_ = node::StampedStream<v1::Imu>(0, 256);
+    feet_stream_ = node::StampedStream<v1::FootContacts>(0, 256);
+    topology_stream_ = node::StampedStream<v1::TopologyGraph>(seconds(p.get_double("lockstep.topology_delay")).count(), 64);
+    pose_period_ns_ = seconds(p.get_double("lockstep.pose_period")).count();
+    lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
+    pending_.clear();
 
     odometry_pub_ = create_publisher<v1::Odometry>(topic::kOdometry);
     pose_pub_ = create_publisher<v1::PoseWithCovariance>(topic::kPose);
     map_pub_ = create_publisher<v1::TopologicalMap>(topic::kTopologicalMap);
-    imu_sub_ = create_subscription<v1::Imu>(topic::kImu, [this](const v1::Imu& msg) { on_imu(msg); });
-    feet_sub_ = create_subscription<v1::FootContacts>(topic::kFootContacts,
-                                                      [this](const v1::FootContacts& msg) { on_feet(msg); });
-    joint_sub_ = create_subscription<v1::JointState>(topic::kJointStates,
-                                                     [this](const v1::JointState& msg) { on_joint_state(msg); });
-    topology_sub_ = create_subscription<v1::TopologyGraph>(
-        topic::kTopology, [this](const v1::TopologyGraph& msg) { on_topology(msg); });
+    imu_sub_ = create_subscription<v1::Imu>(topic::kImu, [this](const v1::Imu& msg) {
+      on_imu(msg, !lockstep());
+      if (lockstep()) take(imu_stream_, msg);
+    });
+    feet_sub_ = create_subscription<v1::FootContacts>(topic::kFootContacts, [this](const v1::FootContacts& msg) {
+      on_feet(msg, !lockstep());
+      if (lockstep()) take(feet_stream_, msg);
+    });
+    joint_sub_ = create_subscription<v1::JointState>(topic::kJointStates, [this](const v1::JointState& msg) {
+      if (!lockstep()) return on_joint_state(msg);
+      pending_.push(msg, std::chrono::steady_clock::now());
+      answer_pending();
+    });
+    topology_sub_ = create_subscription<v1::TopologyGraph>(topic::kTopology, [this](const v1::TopologyGraph& msg) {
+      if (!lockstep()) return on_topology(msg);
+      if (msg.header().frame_id() != kBaseFrame)
+        throw std::invalid_argument(frame_error("topology frame " + std::to_string(msg.header().seq()), msg.header().frame_id(), kBaseFrame));
+      take(topology_stream_, msg);
+    });
     const double pose_rate = p.get_double("pose_rate");
     if (pose_rate > 0)
       pose_timer_ = create_timer("pose", std::chrono::duration_cast<node::Duration>(seconds(1.0 / pose_rate)),
@@ -411,12 +443,59 @@ class LocalizationService : public node::Node {
     return params().source(field->first) + ": " + field->first + field->second;
   }
 
-  void on_imu(const v1::Imu& m) {
+  // Lock-step: a message into its stream, then the ticks it may complete.
+  template <class Msg>
+  void take(node::StampedStream<Msg>& stream, const Msg& m) {
+    if (!stream.push(m.header().stamp_ns(), m))
+      throw std::invalid_argument(fmt::format("stamp {} ns is older than the newest taken ({} ns)", m.header().stamp_ns(),
+                                              stream.latest()));
+    answer_pending();
+  }
+
+  // Lock-step: each joint state whose IMU, feet and topology are in, in order; the inputs up to
+  // its stamp are applied first, in stamp order.
+  void answer_pending() {
+    pending_.drain(
+        [this](const v1::JointState& js) {
+          const std::int64_t t = js.header().stamp_ns();
+          return imu_stream_.complete(t) && feet_stream_.complete(t) && topology_stream_.complete(t);
+        },
+        [this](const v1::JointState& js) {
+          const std::int64_t t = js.header().stamp_ns();
+          topology_stream_.take_until(t, [this](const v1::TopologyGraph& g) {
+            try {
+              on_topology(g);
+            } catch (const std::exception& e) {
+              log().warn("topology frame {}: {}", g.header().seq(), e.what());
+            }
+          });
+          imu_stream_.take_until(t, [this](const v1::Imu& m) { on_imu(m, true); });
+          feet_stream_.take_until(t, [this](const v1::FootContacts& m) { on_feet(m, true); });
+          on_joint_state(js);
+          const std::int64_t cell = pose_period_ns_ > 0 ? t / pose_period_ns_ : t;
+          if (!buffer_.empty() && buffer_.back().stamp_ns == t && cell != last_pose_cell_) {
+            last_pose_cell_ = cell;
+            publish_pose(t, map_odom_ * buffer_.back().pose, grown_covariance(buffer_.back()));
+          }
+        },
+        std::chrono::steady_clock::now(), lockstep_timeout_);
+    if (pending_.timeouts() > reported_timeouts_) {
+      reported_timeouts_ = pending_.timeouts();
+      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
+        log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or topology ({} so far); answered with "
+                   "what there was", std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
+    }
+  }
+
+  // Checks `m`; takes it into the estimate only with `apply` (lock-step checks on arrival and
+  // applies in stamp order).
+  void on_imu(const v1::Imu& m, bool apply) {
     if (m.header().frame_id() != kImuFrame) throw std::invalid_argument(frame_error("IMU sample", m.header().frame_id(), kImuFrame));
     const auto& q = m.orientation();
     const Eigen::Quaterniond orientation(q.w(), q.x(), q.y(), q.z());
     if (orientation.norm() < 1e-6)
       throw std::invalid_argument("IMU sample: orientation not provided (zero quaternion)");
+    if (!apply) return;
     imu_orientation_ = orientation.normalized();
     imu_rate_ = vec(m.angular_velocity());
     // The tick integrates the specific force over its period: the mean of the samples since.
@@ -426,7 +505,7 @@ class LocalizationService : public node::Node {
     have_imu_ = true;
   }
 
-  void on_feet(const v1::FootContacts& m) {
+  void on_feet(const v1::FootContacts& m, bool apply) {
     std::array<double, kOdometryLegs> force = foot_force_;
     std::array<bool, kOdometryLegs> touch = foot_touch_;
     for (const auto& f : m.feet()) {
@@ -441,6 +520,7 @@ class LocalizationService : public node::Node {
       force[l] = f.normal_force();
       touch[l] = f.touch();
     }
+    if (!apply) return;
     foot_force_ = force;
     foot_touch_ = touch;
     feet_stamp_ns_ = m.header().stamp_ns();
@@ -597,6 +677,7 @@ class LocalizationService : public node::Node {
                  r.matched, r.corrected ? " (first correction)" : "", matcher_->map.size());
     // Carried forward to the latest odometry tick, so that the pose's stamps never go backwards
     // (frames arrive after the ticks of their stamp).
+    if (lockstep()) return;  // poses on the ticks' grid (answer_pending)
     const OdometrySample& latest = buffer_.empty() ? s : buffer_.back();
     if (latest.stamp_ns > s.stamp_ns)
       publish_pose(latest.stamp_ns, map_odom_ * latest.pose, grown_covariance(latest));
@@ -632,6 +713,7 @@ class LocalizationService : public node::Node {
 
   // Between topology frames: map->odom x the latest odometry, its covariance grown by the odometry's.
   void publish_pose_between_frames() {
+    if (lockstep()) return;
     const bool had_frame_pose = pose_since_tick_;
     pose_since_tick_ = false;
     if (had_frame_pose || buffer_.empty()) return;
@@ -768,6 +850,15 @@ class LocalizationService : public node::Node {
   std::unique_ptr<ipc::Subscriber<v1::JointState>> joint_sub_;
   std::unique_ptr<ipc::Subscriber<v1::TopologyGraph>> topology_sub_;
   node::TimerId pose_timer_{}, map_timer_{}, health_timer_{};
+
+  node::StampedStream<v1::Imu> imu_stream_;
+  node::StampedStream<v1::FootContacts> feet_stream_;
+  node::StampedStream<v1::TopologyGraph> topology_stream_;
+  node::PendingTriggers<v1::JointState> pending_;
+  std::int64_t pose_period_ns_ = 0;
+  std::int64_t last_pose_cell_ = std::numeric_limits<std::int64_t>::min();
+  std::chrono::steady_clock::duration lockstep_timeout_{};
+  std::uint64_t reported_timeouts_ = 0;
 };
 
 }  // namespace felis::localization

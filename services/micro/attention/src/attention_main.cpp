@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
@@ -278,7 +279,8 @@ class Attention : public node::Node {
   }
 
   // Middleware thread: copy the frame (only the rows in use) and hand it over; never waits for
-  // the core.
+  // the core, except in lock-step, where every frame is answered (the simulation waits for the
+  // neck's goals), so a frame waits here for the worker to take the one before.
   void on_cloud(const ipc::PointCloudFrame& frame) {
     received_.fetch_add(1);
     if (!active_.load()) return;
@@ -287,7 +289,8 @@ class Attention : public node::Node {
       return;
     }
     {
-      std::lock_guard lock(mutex_);
+      std::unique_lock lock(mutex_);
+      if (has_pending_ && lockstep()) taken_cv_.wait_for(lock, std::chrono::seconds(1), [&] { return !has_pending_; });
       if (has_pending_) dropped_.fetch_add(1);  // the worker is busy: the newer frame replaces it
       std::memcpy(static_cast<void*>(pending_.get()), &frame, offsetof(ipc::PointCloudFrame, points));
       std::memcpy(pending_->points, frame.points, frame.point_count() * sizeof(ipc::PointXyz));
@@ -308,6 +311,7 @@ class Attention : public node::Node {
         has_pending_ = false;
         arrived = arrived_ns_;
       }
+      taken_cv_.notify_all();
       try {
         process(*work_, arrived);
       } catch (const std::exception& e) {
@@ -324,7 +328,9 @@ class Attention : public node::Node {
     last_stamp_ns_ = stamp;
     const auto& prm = *params_;
     auto& st = *state_;
-    att::AffordanceInput in{stamp, neck_angle_.load(), std::min(dt, 0.5f)};
+    // The neck angle the cloud was fused with (hal_tof); without one, the last joint state's.
+    const float neck = std::isfinite(frame.neck_angle) ? frame.neck_angle : neck_angle_.load();
+    att::AffordanceInput in{stamp, neck, std::min(dt, 0.5f)};
     const std::span<const ipc::PointXyz> cloud(frame.points, frame.point_count());
 
     const auto t0 = std::chrono::steady_clock::now();
@@ -529,6 +535,7 @@ class Attention : public node::Node {
   // Hand-over between the middleware thread and the worker.
   std::mutex mutex_;
   std::condition_variable cv_;
+  std::condition_variable taken_cv_;  // the worker took the pending frame
   std::unique_ptr<ipc::PointCloudFrame> pending_, work_;
   bool has_pending_ = false;
   std::int64_t arrived_ns_ = 0;

@@ -3,6 +3,9 @@
 // nociceptors; the command carries the joint state's stamp (the simulation's lock-step waits for
 // it). No walking provision in effect (expired after the topic's deadline, S_STIM 0, gait hint
 // STAND) or stale sensors: the rhythm stops and the legs hold the stand posture.
+// In lock-step (/clock says so) a tick at t waits for the IMU and feet stamped t and reads the
+// provision as it stood at t - lockstep.provision_delay (stamped_stream.h), so that two runs
+// give the same commands.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -20,6 +23,7 @@
 #include "felis/locomotion/config.h"
 #include "felis/locomotion/controller.h"
 #include "felis/node/node.h"
+#include "felis/node/stamped_stream.h"
 #include "felis/robot/robot_description.h"
 #include "felis/v1/actuation.pb.h"
 #include "felis/v1/locomotion.pb.h"
@@ -59,6 +63,11 @@ class LocomotionService : public node::Node {
     s.add_int("state_every", 1, Range::closed(0, 1000), "ticks",
               "Publish /micro/locomotion/state every N ticks (0: never)");
     s.add_string("robot_description", "", "Robot description file; empty: the default");
+    s.add_double("lockstep.provision_delay", 0.1, Range::closed(0.001, 10), "s",
+                 "In lock-step: a tick at t uses the provision stamped at or before t minus this (at least "
+                 "the behaviour's period)");
+    s.add_double("lockstep.timeout", 1.0, Range::closed(0.01, 60), "s",
+                 "In lock-step: wall time a joint state waits for its IMU, feet and provision");
     return s;
   }
 
@@ -92,6 +101,11 @@ class LocomotionService : public node::Node {
     sensor_timeout_ = seconds(p.get_double("sensor_timeout"));
     state_every_ = p.get_int("state_every");
     provision_deadline_ = registry::require_topic(topic::kWalkingProvision).deadline;
+    imu_stream_ = node::StampedStream<v1::Imu>(0, 64);
+    feet_stream_ = node::StampedStream<v1::FootContacts>(0, 64);
+    provision_stream_ = node::StampedStream<v1::WalkingProvision>(seconds(p.get_double("lockstep.provision_delay")).count(), 256);
+    lockstep_timeout_ = duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
+    pending_.clear();
 
     command_.set_source("locomotion");
     command_.set_valid_for_ns(seconds(p.get_double("command_valid_for")).count());
@@ -109,11 +123,23 @@ class LocomotionService : public node::Node {
 
     command_pub_ = create_publisher<v1::JointCommand>(topic::kJointCommands);
     state_pub_ = create_publisher<v1::LocomotionState>(topic::kLocomotionState);
-    joint_sub_ = create_subscription<v1::JointState>(
-        topic::kJointStates, [this](const v1::JointState& m) { on_joint_state(m); });
-    foot_sub_ = create_subscription<v1::FootContacts>(
-        topic::kFootContacts, [this](const v1::FootContacts& m) { on_feet(m); });
-    imu_sub_ = create_subscription<v1::Imu>(topic::kImu, [this](const v1::Imu& m) { on_imu(m); });
+    joint_sub_ = create_subscription<v1::JointState>(topic::kJointStates, [this](const v1::JointState& m) {
+      if (!lockstep()) return on_joint_state(m);
+      pending_.push(m, std::chrono::steady_clock::now());
+      answer_pending();
+    });
+    foot_sub_ = create_subscription<v1::FootContacts>(topic::kFootContacts, [this](const v1::FootContacts& m) {
+      if (!lockstep()) return on_feet(m);
+      check_feet(m);
+      feet_stream_.push(m.header().stamp_ns(), m);
+      answer_pending();
+    });
+    imu_sub_ = create_subscription<v1::Imu>(topic::kImu, [this](const v1::Imu& m) {
+      if (!lockstep()) return on_imu(m);
+      check_imu(m);
+      imu_stream_.push(m.header().stamp_ns(), m);
+      answer_pending();
+    });
     injury_sub_ = create_subscription<v1::LegInjury>(
         topic::kLegInjury, [this](const v1::LegInjury& m) { on_injury(m); });
     provision_sub_ = create_subscription<v1::WalkingProvision>(
@@ -123,6 +149,11 @@ class LocomotionService : public node::Node {
             throw std::invalid_argument("speed_stimulus " + std::to_string(m.speed_stimulus()) +
                                         ", turning_rate " + std::to_string(m.turning_rate()) +
                                         " (expected finite, S_STIM >= 0)");
+          }
+          if (lockstep()) {
+            provision_stream_.push(m.header().stamp_ns(), m);
+            answer_pending();
+            return;
           }
           provision_ = m;
           provision_received_ = now();
@@ -164,12 +195,39 @@ class LocomotionService : public node::Node {
 
  private:
   // The provision in effect: the last received one within the topic's deadline, else the
-  // configured default (if enabled).
-  const v1::WalkingProvision* provision() const {
-    if (provision_received_ && now() - *provision_received_ <= provision_deadline_) {
+  // configured default (if enabled). In lock-step: the one stamped at or before t - delay,
+  // within the deadline of its stamp.
+  const v1::WalkingProvision* provision(std::int64_t t_ns) {
+    if (lockstep()) {
+      const v1::WalkingProvision* wp = provision_stream_.at(t_ns);
+      if (wp && t_ns - provision_stream_.stamp_at_front() <= provision_stream_.delay_ns() + nanoseconds(provision_deadline_).count())
+        return wp;
+    } else if (provision_received_ && now() - *provision_received_ <= provision_deadline_) {
       return &provision_;
     }
     return default_enabled_ ? &default_provision_ : nullptr;
+  }
+
+  // Lock-step: the joint states whose IMU, feet and provision are all in, in order.
+  void answer_pending() {
+    pending_.drain(
+        [this](const v1::JointState& js) {
+          const std::int64_t t = js.header().stamp_ns();
+          return imu_stream_.complete(t) && feet_stream_.complete(t) && provision_stream_.complete(t);
+        },
+        [this](const v1::JointState& js) {
+          const std::int64_t t = js.header().stamp_ns();
+          if (const v1::Imu* imu = imu_stream_.at(t)) on_imu(*imu);
+          if (const v1::FootContacts* feet = feet_stream_.at(t)) on_feet(*feet);
+          on_joint_state(js);
+        },
+        std::chrono::steady_clock::now(), lockstep_timeout_);
+    if (pending_.timeouts() > reported_timeouts_) {
+      reported_timeouts_ = pending_.timeouts();
+      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
+        log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or provision ({} so far); answered with "
+                   "what there was", std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
+    }
   }
 
   void on_joint_state(const v1::JointState& m) {
@@ -191,7 +249,7 @@ class LocomotionService : public node::Node {
     if (stale_) log().info("joint states resumed");
     stale_ = false;
 
-    const v1::WalkingProvision* wp = provision();
+    const v1::WalkingProvision* wp = provision(m.header().stamp_ns());
     const bool walk = wp != nullptr && wp->speed_stimulus() > 0 &&
                       wp->gait_hint() != v1::GAIT_HINT_STAND;
     if (walk && !walking_) reset_locomotion(*model_, state_, in_.joint_position);
@@ -219,6 +277,20 @@ class LocomotionService : public node::Node {
     if (state_every_ > 0 && state_.ticks % static_cast<std::uint64_t>(state_every_) == 0) {
       publish_state(m.header().stamp_ns());
     }
+  }
+
+  static void check_feet(const v1::FootContacts& m) {
+    for (const auto& f : m.feet())
+      if (!std::isfinite(f.normal_force())) throw std::invalid_argument(f.name() + ": normal force not finite");
+  }
+
+  static void check_imu(const v1::Imu& m) {
+    const auto& q = m.orientation();
+    const auto& g = m.angular_velocity();
+    for (double v : {q.w(), q.x(), q.y(), q.z()})
+      if (!std::isfinite(v)) throw std::invalid_argument("orientation not finite");
+    for (double v : {g.x(), g.y(), g.z()})
+      if (!std::isfinite(v)) throw std::invalid_argument("angular velocity not finite");
   }
 
   void on_feet(const v1::FootContacts& m) {
@@ -357,6 +429,12 @@ class LocomotionService : public node::Node {
   std::unique_ptr<ipc::Subscriber<v1::Imu>> imu_sub_;
   std::unique_ptr<ipc::Subscriber<v1::LegInjury>> injury_sub_;
   std::unique_ptr<ipc::Subscriber<v1::WalkingProvision>> provision_sub_;
+  node::StampedStream<v1::Imu> imu_stream_;
+  node::StampedStream<v1::FootContacts> feet_stream_;
+  node::StampedStream<v1::WalkingProvision> provision_stream_;
+  node::PendingTriggers<v1::JointState> pending_;
+  std::chrono::steady_clock::duration lockstep_timeout_{};
+  std::uint64_t reported_timeouts_ = 0;
 };
 
 }  // namespace felis::locomotion

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,9 @@ struct BackendError : std::runtime_error {
 // One frame of the head: per-sensor data (views valid during the sink call only).
 struct TofFrameSet {
   std::int64_t stamp_ns = 0;  // capture time on the producer's clock; 0: let the service stamp it
+  // The neck's encoder reading at the capture (the simulation's frames carry it); NaN: take the
+  // head pose from the joint states.
+  double neck_angle = std::numeric_limits<double>::quiet_NaN();
   std::array<SensorInput, kSensors> sensors{};
 };
 

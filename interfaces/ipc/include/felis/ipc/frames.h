@@ -40,13 +40,13 @@ struct PointCloudFrame {
   std::uint32_t width;      // points per row (224)
   std::uint32_t height;     // rows in use (171 per active sensor)
   std::uint32_t sensor_mask;// bit s set: sensor s delivered this frame
-  std::uint32_t reserved;
+  float neck_angle;         // rad, the neck's encoder reading the head pose was taken from; NaN: not known
   PointXyz points[kMaxPoints];  // base_link, m; first width*height are meaningful
 
   std::size_t point_count() const { return std::size_t{width} * height; }
 };
 static_assert(sizeof(PointCloudFrame) ==
-              sizeof(FrameHeader) + 4 * sizeof(std::uint32_t) + PointCloudFrame::kMaxPoints * sizeof(PointXyz));
+              sizeof(FrameHeader) + 3 * sizeof(std::uint32_t) + sizeof(float) + PointCloudFrame::kMaxPoints * sizeof(PointXyz));
 static_assert(alignof(PointCloudFrame) == 4);
 
 #pragma pack(pop)

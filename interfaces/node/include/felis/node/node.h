@@ -95,6 +95,9 @@ class Node {
   spdlog::logger& log() const { return *logger_; }
   Clock& clock() const { return *clock_; }
   Time now() const { return clock_->now(); }
+  // True once /clock said the simulation runs in lock-step (sim time only): inputs are then
+  // read by stamp (stamped_stream.h) so that a run is reproducible. Thread-safe.
+  bool lockstep() const { return lockstep_.load(std::memory_order_acquire); }
   Executor& executor() { return executor_; }
   ipc::Participant& participant() { return *participant_; }
 
@@ -202,6 +205,7 @@ class Node {
   std::unique_ptr<ipc::Subscriber<v1::LifecycleRequest>> lifecycle_sub_;
   std::unique_ptr<ipc::Subscriber<v1::Clock>> clock_sub_;
   std::atomic<std::uint64_t> current_request_seq_{0};
+  std::atomic<bool> lockstep_{false};
 
   std::mutex loops_mutex_;
   std::vector<std::shared_ptr<const LoopStats>> extra_loops_;
