@@ -57,10 +57,16 @@ bool sphere_on_height_field(const HeightField& f, const Eigen::Vector3d& c, doub
   return sphere_on_plane(c, r, Eigen::Vector3d(foot.x(), foot.y(), h), n, hit);
 }
 
-bool sphere_on_box(const Eigen::Isometry3d& inv, const Eigen::Matrix3d& rot,
-                   const Eigen::Vector3d& half, const Eigen::Vector3d& c, double r,
-                   ContactHit& hit) {
-  const Eigen::Vector3d local = inv * c;
+namespace {
+
+// A box that appears rises out of the ground over this time (its contact only: the sensors see
+// it whole at once), so that one appearing under a foot lifts the foot rather than throwing the
+// robot with the force of a sudden 4 cm penetration.
+constexpr double kAppearRiseTime = 0.25;  // s
+
+// `local`: the sphere's centre `c` in the box's frame.
+bool sphere_on_box_local(const Eigen::Vector3d& local, const Eigen::Matrix3d& rot, const Eigen::Vector3d& half,
+                         const Eigen::Vector3d& c, double r, ContactHit& hit) {
   const Eigen::Vector3d q = local.cwiseMax(-half).cwiseMin(half);
   const Eigen::Vector3d diff = local - q;
   const double dist2 = diff.squaredNorm();
@@ -81,6 +87,13 @@ bool sphere_on_box(const Eigen::Isometry3d& inv, const Eigen::Matrix3d& rot,
   hit.normal = rot * n_local;
   hit.point = c - r * hit.normal;
   return true;
+}
+
+}  // namespace
+
+bool sphere_on_box(const Eigen::Isometry3d& inv, const Eigen::Matrix3d& rot, const Eigen::Vector3d& half,
+                   const Eigen::Vector3d& c, double r, ContactHit& hit) {
+  return sphere_on_box_local(inv * c, rot, half, c, r, hit);
 }
 
 bool sphere_on_rung(const Rung& rung, const Eigen::Vector3d& c, double r, ContactHit& hit) {
@@ -163,7 +176,15 @@ void ContactScene::query(const Eigen::Vector3d& c, double r, double t,
     const PreparedBox& b = boxes_[i];
     if (t < b.appears_at) continue;
     if ((c - b.center).squaredNorm() > (b.bounding_radius + r) * (b.bounding_radius + r)) continue;
-    if (sphere_on_box(b.inverse, b.rotation, b.half_size, c, r, h)) {
+    Eigen::Vector3d local = b.inverse * c;
+    Eigen::Vector3d half = b.half_size;
+    if (t < b.appears_at + kAppearRiseTime) {
+      // Rising: its bottom stays, its top grows from the bottom.
+      const double s = (t - b.appears_at) / kAppearRiseTime;
+      local.z() += half.z() * (1 - s);
+      half.z() *= s;
+    }
+    if (sphere_on_box_local(local, b.rotation, half, c, r, h)) {
       h.geometry = {GeometryId::Kind::kBox, static_cast<int>(i)};
       hits.push_back(h);
     }

@@ -296,3 +296,16 @@ TEST(FelisCli, LogCompareTellsIdenticalRunsFromDifferentOnesWhateverTheWritersIn
   EXPECT_EQ(missing.status, 2) << missing.out;
   for (const auto& f : {a, b, c, text}) std::remove(f.c_str());
 }
+
+// The default scenario's cuboid appears at 6 s where the robot walking at S_STIM 2 stands: it
+// rises under the feet and the robot walks on (it used to be thrown, tilt 170 deg, #22 item 7).
+TEST(FelisCli, SimRunOfTheDefaultScenarioKeepsTheRobotUprightWhenTheCuboidAppearsUnderIt) {
+  const auto r = felis_cli({"sim", "run", std::string(FELIS_SCENARIOS) + "/default.yaml", "--motion", "locomotion",
+                            "--duration", "12", "-q"});
+  EXPECT_NE(r.out.find("pass  no_fall"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("plant_stable"), std::string::npos) << r.out;
+  const std::regex tilt(R"(max_tilt_deg = ([0-9.]+))");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, tilt)) << r.out;
+  EXPECT_LT(std::stod(m[1]), 12.0) << "measured 8.1 deg";
+}

@@ -1,6 +1,7 @@
 // Contact geometry and the compliant force law (pure functions).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -78,7 +79,7 @@ TEST(ContactGeometry, SphereOnHeightFieldUsesTheLocalSurface) {
   EXPECT_LT((hits[0].normal - n).norm(), 1e-12);
 }
 
-TEST(ContactGeometry, BoxesCountOnlyFromTheirAppearanceOn) {
+TEST(ContactGeometry, BoxesCountFromTheirAppearanceOnRisingOutOfTheGroundOverAQuarterSecond) {
   World w = flat_world();
   Box b;
   b.name = "sudden";
@@ -91,12 +92,29 @@ TEST(ContactGeometry, BoxesCountOnlyFromTheirAppearanceOn) {
   const Eigen::Vector3d on_top(1.05, 0.02, 0.055);  // 5 mm into the top face
   scene.query(on_top, 0.02, 1.9, hits);
   EXPECT_TRUE(hits.empty());
-  scene.query(on_top, 0.02, 2.0, hits);
+  scene.query(on_top, 0.02, 2.25, hits);
   ASSERT_EQ(hits.size(), 1u);
   EXPECT_EQ(hits[0].geometry.kind, GeometryId::Kind::kBox);
   EXPECT_EQ(hits[0].geometry.index, 0);
   EXPECT_NEAR(hits[0].depth, 0.005, 1e-12);
   EXPECT_TRUE(hits[0].normal.isApprox(Eigen::Vector3d::UnitZ()));
+  // A foot standing where it appears: the top face comes up under it, never a side face, and
+  // the penetration grows with the rise (a sudden 4 cm one threw the robot, #22 item 7).
+  const Eigen::Vector3d foot(1.1, 0.05, 0.02);  // touching the ground
+  double before = 0;
+  for (double t = 2.0; t <= 2.3; t += 0.025) {
+    scene.query(foot, 0.02, t, hits);
+    double depth = 0;
+    for (const auto& h : hits)
+      if (h.geometry.kind == GeometryId::Kind::kBox) {
+        EXPECT_TRUE(h.normal.isApprox(Eigen::Vector3d::UnitZ())) << "t = " << t;
+        depth = h.depth;
+      }
+    const double rise = std::clamp((t - 2.0) / 0.25, 0.0, 1.0) * 0.04;
+    EXPECT_NEAR(depth, rise, 1e-9) << "t = " << t;
+    EXPECT_GE(depth, before - 1e-12);
+    before = depth;
+  }
 }
 
 TEST(ContactGeometry, SphereAgainstABoxEdgeAndFromInside) {
