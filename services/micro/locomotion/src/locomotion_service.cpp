@@ -68,6 +68,9 @@ class LocomotionService : public node::Node {
                  "the behaviour's period)");
     s.add_double("lockstep.timeout", 1.0, Range::closed(0.01, 60), "s",
                  "In lock-step: wall time a joint state waits for its IMU, feet and provision");
+    s.add_bool("lockstep.provision", true,
+               "In lock-step: wait for the walking provision (false: a stack without a behaviour node, on the "
+               "default provision)");
     return s;
   }
 
@@ -105,6 +108,7 @@ class LocomotionService : public node::Node {
     feet_stream_ = node::StampedStream<v1::FootContacts>(0, 64);
     provision_stream_ = node::StampedStream<v1::WalkingProvision>(seconds(p.get_double("lockstep.provision_delay")).count(), 256);
     lockstep_timeout_ = duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
+    wait_for_provision_ = p.get_bool("lockstep.provision");
     pending_.clear();
 
     command_.set_source("locomotion");
@@ -213,7 +217,8 @@ class LocomotionService : public node::Node {
     pending_.drain(
         [this](const v1::JointState& js) {
           const std::int64_t t = js.header().stamp_ns();
-          return imu_stream_.complete(t) && feet_stream_.complete(t) && provision_stream_.complete(t);
+          return imu_stream_.complete(t) && feet_stream_.complete(t) &&
+                 (!wait_for_provision_ || provision_stream_.complete(t));
         },
         [this](const v1::JointState& js) {
           const std::int64_t t = js.header().stamp_ns();
@@ -226,7 +231,8 @@ class LocomotionService : public node::Node {
       reported_timeouts_ = pending_.timeouts();
       if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
         log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or provision ({} so far); answered with "
-                   "what there was", std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
+                   "what there was (without a behaviour node, set lockstep.provision: false)",
+                   std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
     }
   }
 
@@ -434,6 +440,7 @@ class LocomotionService : public node::Node {
   node::StampedStream<v1::WalkingProvision> provision_stream_;
   node::PendingTriggers<v1::JointState> pending_;
   std::chrono::steady_clock::duration lockstep_timeout_{};
+  bool wait_for_provision_ = true;
   std::uint64_t reported_timeouts_ = 0;
 };
 
