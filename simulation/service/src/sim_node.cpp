@@ -129,6 +129,7 @@ class SimulationNode : public node::Node {
     }
     sources_.clear();
     goals_.clear();
+    applied_.clear();
     try {
       for (const auto& item : split_list(p.get_string("lockstep.sources"))) {
         sources_.push_back(parse_source(item));
@@ -240,8 +241,9 @@ class SimulationNode : public node::Node {
     for (const auto& s : sources_) {
       auto& g = goals_.at(s.name);
       const v1::JointCommand* m = g.at(stamp_ns);
-      if (!m || g.stamp_at_front() == applied_[s.name]) continue;
-      applied_[s.name] = g.stamp_at_front();
+      auto& applied = applied_.try_emplace(s.name, node::StampedStream<v1::JointCommand>::kNone).first->second;
+      if (!m || g.stamp_at_front() == applied) continue;
+      applied = g.stamp_at_front();
       try {
         sim::apply_joint_command(robot_, *m, commands_);
       } catch (const std::exception& e) {
