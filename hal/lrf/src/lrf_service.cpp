@@ -115,7 +115,14 @@ class LrfService : public node::Node {
       command_pub_ = create_publisher<v1::JointCommand>(topic::kJointCommands);
       const auto period = std::chrono::duration_cast<node::Duration>(seconds(1.0 / p.get_double("command_rate")));
       timers_.push_back(
-          create_timer("tilt_commands", period, [this](const node::TimerTick& t) { publish_tilt_commands(t.scheduled); }));
+          create_timer("tilt_commands", period, [this, period](const node::TimerTick& t) {
+            // In lock-step the simulation applies the targets by stamp: a late tick sends the
+            // deadlines it skipped too, so that every run sends the same targets.
+            if (lockstep())
+              for (std::uint64_t k = t.missed; k > 0; --k)
+                publish_tilt_commands(t.scheduled - static_cast<std::int64_t>(k) * period);
+            publish_tilt_commands(t.scheduled);
+          }));
     }
     timers_.push_back(
         create_timer("health", std::chrono::milliseconds(100), [this](const node::TimerTick&) { update_health(); }));

@@ -3,11 +3,14 @@
 // simulation/scenarios/stack_short.yaml: rough ground, a wall to go round, a cuboid appearing on
 // the way at 3 s, the goal 4.5 m ahead; 60 s simulated. The outcome is read from the recording
 // (/sim/scenario_result, /sim/ground_truth, attention's obstacles, the planner's paths), and two
-// runs of the same scenario and seed must record the same joint commands (SPEC §3).
+// runs of the same scenario and seed must record the same joint commands (SPEC §3). The runs'
+// directories (300 MB of log each) are removed when every test passed, kept otherwise (and with
+// FELIS_KEEP_RUNS set).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <set>
@@ -36,10 +39,25 @@ struct StackRun {
   std::string output;
 };
 
+std::vector<fs::path>& run_dirs() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+
+class RemoveRunDirs : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (std::getenv("FELIS_KEEP_RUNS") || !::testing::UnitTest::GetInstance()->Passed()) return;
+    for (const auto& d : run_dirs()) fs::remove_all(d);
+  }
+};
+::testing::Environment* const kRemoveRunDirs = ::testing::AddGlobalTestEnvironment(new RemoveRunDirs);
+
 // felis_planner_map for the scenario's ground, then the stack until the scenario ends it.
 StackRun run_stack(const std::string& name) {
   StackRun r;
   r.dir = fs::temp_directory_path() / ("felis_sim_full_" + name + "_" + std::to_string(getpid()));
+  run_dirs().push_back(r.dir);
   fs::remove_all(r.dir);
   fs::create_directories(r.dir);
   const std::string map = (r.dir / "map.txt").string();
@@ -82,7 +100,7 @@ const StackRun& first_run() {
 
 TEST(SimFullStack, ReachesTheGoalRoundTheWallAndTheSuddenCuboidOnRoughGroundWithoutAFall) {
   const StackRun& r = first_run();
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.dir << "\n" << r.output;
   const auto log = felis::record::read_mcap(r.dir / "run.mcap");
 
   const auto results = messages<v1::ScenarioResult>(log, "/sim/scenario_result");
