@@ -285,8 +285,7 @@ class PlannerService : public node::Node {
     off_path_distance_ = p.get_double("off_path_distance");
     obstacle_update_distance_ = p.get_double("obstacle_update_distance");
     obstacle_forget_time_ = seconds(p.get_double("obstacle_forget_time"));
-    affordance_stream_ = node::StampedStream<v1::Affordances>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(seconds(p.get_double("lockstep.affordance_delay"))).count(), 256);
+    affordance_stream_ = node::StampedStream<v1::Affordances>(seconds(p.get_double("lockstep.affordance_delay")).count(), 256);
     lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
     pending_.clear();
     obstacle_seen_.clear();
@@ -438,12 +437,9 @@ class PlannerService : public node::Node {
           }
         },
         std::chrono::steady_clock::now(), lockstep_timeout_);
-    if (pending_.timeouts() > reported_timeouts_) {
-      reported_timeouts_ = pending_.timeouts();
-      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
-        log().warn("lock-step: a pose waited {:.0f} ms for the affordances ({} so far); answered with what there was",
-                   std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
-    }
+    if (const auto n = pending_.timeouts_to_report())
+      log().warn("lock-step: a pose waited {:.0f} ms for the affordances ({} so far); answered with what there was",
+                 std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), *n);
   }
 
   void on_pose(const v1::PoseWithCovariance& m) {
@@ -886,7 +882,6 @@ class PlannerService : public node::Node {
   node::StampedStream<v1::Affordances> affordance_stream_;
   node::PendingTriggers<v1::PoseWithCovariance> pending_;
   std::chrono::steady_clock::duration lockstep_timeout_{};
-  std::uint64_t reported_timeouts_ = 0;
   std::int64_t answering_ns_ = 0;  // lock-step: stamp of the pose being answered
   v1::Path path_msg_;              // the last path published
   bool have_path_msg_ = false;

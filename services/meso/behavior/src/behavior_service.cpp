@@ -128,12 +128,9 @@ class BehaviorService : public node::Node {
                      tick(t);
                    },
                    std::chrono::steady_clock::now(), lockstep_timeout_);
-    if (pending_.timeouts() > reported_timeouts_) {
-      reported_timeouts_ = pending_.timeouts();
-      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
-        log().warn("lock-step: a pose waited {:.0f} ms for the paths ({} so far); answered with what there was",
-                   std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
-    }
+    if (const auto n = pending_.timeouts_to_report())
+      log().warn("lock-step: a pose waited {:.0f} ms for the paths ({} so far); answered with what there was",
+                 std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), *n);
   }
 
   // Checks `m`; takes it as the pose only with `apply`.
@@ -251,7 +248,6 @@ class BehaviorService : public node::Node {
   node::StampedStream<v1::Path> path_stream_;
   node::PendingTriggers<v1::PoseWithCovariance> pending_;
   std::chrono::steady_clock::duration lockstep_timeout_{};
-  std::uint64_t reported_timeouts_ = 0;
   v1::Path last_path_;  // the last path taken (lock-step: repeats of it are skipped)
   bool have_path_ = false;
 };

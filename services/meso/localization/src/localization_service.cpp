@@ -479,12 +479,9 @@ class LocalizationService : public node::Node {
           }
         },
         std::chrono::steady_clock::now(), lockstep_timeout_);
-    if (pending_.timeouts() > reported_timeouts_) {
-      reported_timeouts_ = pending_.timeouts();
-      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
-        log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or topology ({} so far); answered with "
-                   "what there was", std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
-    }
+    if (const auto n = pending_.timeouts_to_report())
+      log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or topology ({} so far); answered with "
+                 "what there was", std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), *n);
   }
 
   // Checks `m`; takes it into the estimate only with `apply` (lock-step checks on arrival and
@@ -858,7 +855,6 @@ class LocalizationService : public node::Node {
   std::int64_t pose_period_ns_ = 0;
   std::int64_t last_pose_cell_ = std::numeric_limits<std::int64_t>::min();
   std::chrono::steady_clock::duration lockstep_timeout_{};
-  std::uint64_t reported_timeouts_ = 0;
 };
 
 }  // namespace felis::localization

@@ -227,13 +227,10 @@ class LocomotionService : public node::Node {
           on_joint_state(js);
         },
         std::chrono::steady_clock::now(), lockstep_timeout_);
-    if (pending_.timeouts() > reported_timeouts_) {
-      reported_timeouts_ = pending_.timeouts();
-      if (reported_timeouts_ <= 5 || reported_timeouts_ % 1000 == 0)
-        log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or provision ({} so far); answered with "
-                   "what there was (without a behaviour node, set lockstep.provision: false)",
-                   std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), reported_timeouts_);
-    }
+    if (const auto n = pending_.timeouts_to_report())
+      log().warn("lock-step: a joint state waited {:.0f} ms for its IMU, feet or provision ({} so far); answered with "
+                 "what there was (without a behaviour node, set lockstep.provision: false)",
+                 std::chrono::duration<double, std::milli>(lockstep_timeout_).count(), *n);
   }
 
   void on_joint_state(const v1::JointState& m) {
@@ -441,7 +438,6 @@ class LocomotionService : public node::Node {
   node::PendingTriggers<v1::JointState> pending_;
   std::chrono::steady_clock::duration lockstep_timeout_{};
   bool wait_for_provision_ = true;
-  std::uint64_t reported_timeouts_ = 0;
 };
 
 }  // namespace felis::locomotion

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <utility>
 
 namespace felis::node {
@@ -117,11 +118,21 @@ class PendingTriggers {
 
   std::size_t size() const { return pending_.size(); }
   std::uint64_t timeouts() const { return timeouts_; }
+
+  // The timeout count when it grew since the last call and is worth a log line (the first five,
+  // then every thousandth); nullopt otherwise.
+  std::optional<std::uint64_t> timeouts_to_report() {
+    if (timeouts_ == reported_) return std::nullopt;
+    reported_ = timeouts_;
+    if (reported_ <= 5 || reported_ % 1000 == 0) return reported_;
+    return std::nullopt;
+  }
   void clear() { pending_.clear(); }
 
  private:
   std::deque<std::pair<Trigger, SteadyTime>> pending_;
   std::uint64_t timeouts_ = 0;
+  std::uint64_t reported_ = 0;
 };
 
 }  // namespace felis::node
