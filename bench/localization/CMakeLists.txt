@@ -18,3 +18,7 @@ felis_executable(felis_bench_localization SOURCES src/main.cpp LINK felis_bench_
 # GCC 12 reports maybe-uninitialized / array-bounds inside Eigen's JacobiSVD and SSE loads as
 # instantiated by PCL's registration templates (false positives in system headers' inlined code).
 set_source_files_properties(src/pcl_peers.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-array-bounds")
+
+# The localization core replayed on recorded runs of the whole stack (MCAP), against ground truth.
+felis_executable(felis_bench_localization_replay SOURCES src/replay_main.cpp
+  LINK felis_localization felis_mcap felis_msgs yaml-cpp fmt::fmt CLI11::CLI11)

@@ -42,6 +42,9 @@ matcher:
   confidence_observations: 5.0
   residual_floor: 0.005    # m
   max_range: 4.0           # m
+  label_normal_tolerance: 0.25    # rad: safe ground within 14 deg of vertical, walls within 14 deg of horizontal
+  match_unknown: false            # unknown-label nodes (a third of them on rough ground) are not matched
+  ground_constrains_horizontal: false  # safe ground fixes z, roll, pitch; x, y, yaw come from walls and obstacles
 odometry:
   stance_force: 10.0       # N
   use_touch_switch: false

@@ -1,6 +1,7 @@
 # Tests of the meso-scope cores and services.
 add_subdirectory(behavior)
 felis_test(topology_matcher_test SOURCES topology_matcher_test.cpp LINK felis_localization)
+felis_test(map_alignment_test SOURCES map_alignment_test.cpp LINK felis_localization)
 felis_test(leg_odometry_test SOURCES leg_odometry_test.cpp LINK felis_localization)
 felis_test(leg_odometry_plant_test SOURCES leg_odometry_plant_test.cpp
   LINK felis_localization felis_navigation_episode felis_sim_runner felis_sim_scripted_motion TIMEOUT 300)

@@ -18,6 +18,7 @@ using namespace felis::localization;
 
 struct Surfel {
   Eigen::Vector3d p, n;
+  Label label = kLabelSafeGround;
 };
 
 // Nodes on the floor, two walls and a box, on a jittered lattice of `spacing` (a GNG-like
@@ -27,19 +28,20 @@ std::vector<Surfel> scene(unsigned seed, bool floor_only, double spacing = 0.12)
   std::uniform_real_distribution<double> jitter(-0.3 * spacing, 0.3 * spacing);
   std::vector<Surfel> out;
   const auto plane = [&](Eigen::Vector3d origin, Eigen::Vector3d u, Eigen::Vector3d v, double lu, double lv,
-                         Eigen::Vector3d n) {
+                         Eigen::Vector3d n, Label label) {
     for (double a = 0.5 * spacing; a < lu; a += spacing)
       for (double b = 0.5 * spacing; b < lv; b += spacing)
-        out.push_back({origin + (a + jitter(rng)) * u + (b + jitter(rng)) * v, n});
+        out.push_back({origin + (a + jitter(rng)) * u + (b + jitter(rng)) * v, n, label});
   };
+  constexpr Label kObstacle = 4;
   const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
-  plane({-1.0, -2.0, 0.0}, X, Y, 4.0, 4.0, Z);
+  plane({-1.0, -2.0, 0.0}, X, Y, 4.0, 4.0, Z, kLabelSafeGround);
   if (floor_only) return out;
-  plane({3.0, -2.0, 0.0}, Y, Z, 4.0, 1.0, -X);   // wall ahead
-  plane({-1.0, 2.0, 0.0}, X, Z, 4.0, 1.0, -Y);   // wall to the left
-  plane({1.2, -0.8, 0.0}, Y, Z, 0.6, 0.4, -X);   // box front face
-  plane({1.2, -0.2, 0.0}, X, Z, 0.5, 0.4, Y);    // box left face
-  plane({1.2, -0.8, 0.4}, X, Y, 0.5, 0.6, Z);    // box top
+  plane({3.0, -2.0, 0.0}, Y, Z, 4.0, 1.0, -X, kLabelWall);   // wall ahead
+  plane({-1.0, 2.0, 0.0}, X, Z, 4.0, 1.0, -Y, kLabelWall);   // wall to the left
+  plane({1.2, -0.8, 0.0}, Y, Z, 0.6, 0.4, -X, kObstacle);    // box front face
+  plane({1.2, -0.2, 0.0}, X, Z, 0.5, 0.4, Y, kObstacle);     // box left face
+  plane({1.2, -0.8, 0.4}, X, Y, 0.5, 0.6, Z, kObstacle);     // box top
   return out;
 }
 
@@ -47,7 +49,7 @@ std::vector<FrameNode> observe(const std::vector<Surfel>& world, const Eigen::Is
   std::vector<FrameNode> frame;
   const Eigen::Isometry3d inv = pose.inverse();
   for (std::size_t i = 0; i < world.size(); ++i)
-    frame.push_back({static_cast<std::uint32_t>(id0 + i), inv * world[i].p, inv.linear() * world[i].n, 2});
+    frame.push_back({static_cast<std::uint32_t>(id0 + i), inv * world[i].p, inv.linear() * world[i].n, world[i].label});
   return frame;
 }
 
@@ -149,9 +151,9 @@ TEST(TopologyMatcher, ANodeMovingWithTheRobotAlongItsNormalIsNotConfidentOneSlid
     Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
     base.translation().x() = 0.04 * k;
     const std::vector<FrameNode> frame = {
-        {1, {2.0, 0.0, 0.2}, -Eigen::Vector3d::UnitX(), 2},
-        {2, {0.5, 1.0, 0.2}, -Eigen::Vector3d::UnitY(), 2},
-        {3, {2.5 - 0.04 * k, 0.3, 0.2}, -Eigen::Vector3d::UnitX(), 2},
+        {1, {2.0, 0.0, 0.2}, -Eigen::Vector3d::UnitX(), kLabelWall},
+        {2, {0.5, 1.0, 0.2}, -Eigen::Vector3d::UnitY(), kLabelWall},
+        {3, {2.5 - 0.04 * k, 0.3, 0.2}, -Eigen::Vector3d::UnitX(), kLabelWall},
     };
     const MatchResult r = match_topology(params, state, frame, base, Covariance::Identity() * 1e-4);
     confident_last = r.confident;
@@ -164,7 +166,7 @@ TEST(TopologyMatcher, ANodeMovingWithTheRobotAlongItsNormalIsNotConfidentOneSlid
   for (int k = 0; k < 6; ++k) {
     Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
     base.translation().x() = 0.04 * k;
-    const std::vector<FrameNode> frame = {{1, {2.0, 0.0, 0.2}, -Eigen::Vector3d::UnitX(), 2}};
+    const std::vector<FrameNode> frame = {{1, {2.0, 0.0, 0.2}, -Eigen::Vector3d::UnitX(), kLabelWall}};
     confident_last = match_topology(params, lenient, frame, base, Covariance::Identity() * 1e-4).confident;
   }
   EXPECT_EQ(confident_last, 1);
@@ -240,6 +242,68 @@ TEST(TopologyMatcher, CauchyWeightsKeepOutliersFromDraggingThePose) {
   const auto r = run(state, params, observe(world, identity, 10000), identity);
   ASSERT_TRUE(r.corrected);
   EXPECT_LT(std::abs(r.pose.translation().x()), 0.004) << "outliers pulled the pose";
+}
+
+// Rough ground as safe ground: bumps of 3 cm over 1.2 m with their true normals.
+std::vector<Surfel> bumps(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.03, 0.03);
+  std::vector<Surfel> out;
+  const double k = 2 * M_PI / 1.2, a = 0.03;
+  for (double x = -1.0; x < 3.0; x += 0.1)
+    for (double y = -2.0; y < 2.0; y += 0.1) {
+      const double px = x + jitter(rng), py = y + jitter(rng);
+      const double z = a * std::sin(k * px) * std::cos(k * py);
+      const Eigen::Vector3d n =
+          Eigen::Vector3d(-a * k * std::cos(k * px) * std::cos(k * py), a * k * std::sin(k * px) * std::sin(k * py), 1)
+              .normalized();
+      out.push_back({{px, py, z}, n, kLabelSafeGround});
+    }
+  return out;
+}
+
+TEST(TopologyMatcher, SafeGroundFixesHeightRollAndPitchButNotXYAndYawUnlessAskedTo) {
+  const auto identity = Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d truth = motion(0.04, -0.03, 0.0, 0, 0, 2.0);
+  for (const bool horizontal : {false, true}) {
+    MatcherParams params;
+    params.ground_constrains_horizontal = horizontal;
+    MatcherState state(params);
+    run(state, params, observe(bumps(1), identity, 0), identity);
+    const auto r = run(state, params, observe(bumps(2), truth, 10000), identity);
+    ASSERT_TRUE(r.corrected);
+    EXPECT_TRUE(r.constrained[2]);
+    EXPECT_EQ(r.constrained[0], horizontal);
+    EXPECT_EQ(r.constrained[1], horizontal);
+    EXPECT_EQ(r.constrained[5], horizontal);
+    if (horizontal) {
+      EXPECT_NEAR(r.pose.translation().x(), 0.04, 0.01);
+      EXPECT_NEAR(r.pose.translation().y(), -0.03, 0.01);
+    } else {
+      EXPECT_NEAR(r.pose.translation().x(), 0.0, 1e-3) << "the bumps moved the pose along the ground";
+      EXPECT_NEAR(r.pose.translation().y(), 0.0, 1e-3);
+    }
+  }
+}
+
+TEST(TopologyMatcher, NodesWhoseNormalContradictsTheirLabelOrThatHaveNoneAreNotUsed) {
+  const auto identity = Eigen::Isometry3d::Identity();
+  auto world = scene(1, false);
+  const std::size_t consistent = world.size();
+  // Sparse-chain nodes: safe ground leaning 40 deg, a wall node 30 deg from horizontal, unknown.
+  const Eigen::Vector3d leaning(std::sin(0.7), 0, std::cos(0.7)), tilted_wall(-std::cos(0.52), 0, std::sin(0.52));
+  for (int i = 0; i < 20; ++i) {
+    world.push_back({{0.5 + 0.05 * i, 0.3, 0.0}, leaning, kLabelSafeGround});
+    world.push_back({{2.9, -0.5 + 0.05 * i, 0.3}, tilted_wall, kLabelWall});
+    world.push_back({{1.0 + 0.05 * i, -0.4, 0.1}, -Eigen::Vector3d::UnitX(), kLabelUnknown});
+  }
+  MatcherParams params;
+  MatcherState state(params);
+  EXPECT_EQ(run(state, params, observe(world, identity, 0), identity).confident, static_cast<int>(consistent));
+  params.label_normal_tolerance = M_PI_2;
+  params.match_unknown = true;
+  MatcherState all(params);
+  EXPECT_EQ(run(all, params, observe(world, identity, 0), identity).confident, static_cast<int>(world.size()));
 }
 
 TEST(TopologyMatcher, RefusesBadParametersByName) {

@@ -28,11 +28,11 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include "felis/localization/leg_odometry.h"
+#include "felis/localization/map_alignment.h"
 #include "felis/localization/topology_matcher.h"
 #include "felis/node/node.h"
 #include "felis/node/stamped_stream.h"
@@ -81,31 +81,6 @@ void set_covariance(Field* out, const Matrix6d& c) {
   out->Clear();
   for (int r = 0; r < 6; ++r)
     for (int k = 0; k < 6; ++k) out->Add(c(r, k));
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
-
-// Adjoint of T for left-applied (translation, rotation) perturbations: a perturbation d of the
-// child pose on the left in T's child frame is Ad(T) d on the left in T's parent frame.
-Matrix6d adjoint(const Eigen::Isometry3d& t) {
-  Matrix6d a = Matrix6d::Zero();
-  a.topLeftCorner<3, 3>() = t.linear();
-  a.topRightCorner<3, 3>() = skew(t.translation()) * t.linear();
-  a.bottomRightCorner<3, 3>() = t.linear();
-  return a;
-}
-
-// The odometry's covariance growth is not PSD term by term (its propagation turns earlier
-// variance into cross terms): symmetrize and clamp the eigenvalues.
-Matrix6d nearest_psd(const Matrix6d& c) {
-  const Matrix6d s = 0.5 * (c + c.transpose());
-  Eigen::SelfAdjointEigenSolver<Matrix6d> eig(s);
-  const Eigen::Matrix<double, 6, 1> values = eig.eigenvalues().cwiseMax(0.0);
-  return eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
 }
 
 std::string frame_error(const std::string& what, const std::string& frame, const std::string& expected) {
@@ -216,6 +191,12 @@ class LocalizationService : public node::Node {
                  "Lower bound of the residual sigma in the covariance");
     s.add_double("matcher.max_range", m.max_range, Range::positive(), "m",
                  "Frame nodes farther than this from base_link are not used");
+    s.add_double("matcher.label_normal_tolerance", m.label_normal_tolerance, {0, M_PI_2, true, false}, "rad",
+                 "A safe-ground node leaning more than this from vertical, or a wall node more than this from "
+                 "horizontal, is not matched (pi/2: no test)");
+    s.add_bool("matcher.match_unknown", m.match_unknown, "Match nodes of unknown or no label (inconsistent normals)");
+    s.add_bool("matcher.ground_constrains_horizontal", m.ground_constrains_horizontal,
+               "Safe-ground nodes constrain x, y and yaw too (else z, roll and pitch only)");
 
     s.add_double("odometry.stance_force", o.stance_force, Range::closed(0, 1000), "N",
                  "Foot force at or above which a leg is in stance");
@@ -282,6 +263,9 @@ class LocalizationService : public node::Node {
     m.confidence_observations = p.get_double("matcher.confidence_observations");
     m.residual_floor = p.get_double("matcher.residual_floor");
     m.max_range = p.get_double("matcher.max_range");
+    m.label_normal_tolerance = p.get_double("matcher.label_normal_tolerance");
+    m.match_unknown = p.get_bool("matcher.match_unknown");
+    m.ground_constrains_horizontal = p.get_bool("matcher.ground_constrains_horizontal");
     LegOdometryParams o;
     o.stance_force = p.get_double("odometry.stance_force");
     o.use_touch_switch = p.get_bool("odometry.use_touch_switch");
@@ -399,11 +383,7 @@ class LocalizationService : public node::Node {
   }
 
  private:
-  struct OdometrySample {
-    std::int64_t stamp_ns = 0;
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // odom -> base_link
-    Matrix6d covariance = Matrix6d::Zero();                  // odom axes
-  };
+  using OdometrySample = OdometryPose;
 
   void restart() {
     odo_state_ = make_leg_odometry_state(*odometry_);
@@ -415,10 +395,7 @@ class LocalizationService : public node::Node {
 
   void reset_estimate() {
     buffer_.clear();
-    map_odom_ = Eigen::Isometry3d::Identity();
-    frame_covariance_ = Matrix6d::Zero();
-    frame_sample_ = OdometrySample{};
-    have_frame_ = false;
+    alignment_ = MapAlignment{};
     last_frame_stamp_ns_ = 0;
     imu_stamp_ns_ = feet_stamp_ns_ = 0;
     have_imu_ = have_feet_ = false;
@@ -475,7 +452,7 @@ class LocalizationService : public node::Node {
           const std::int64_t cell = pose_period_ns_ > 0 ? t / pose_period_ns_ : t;
           if (!buffer_.empty() && buffer_.back().stamp_ns == t && cell != last_pose_cell_) {
             last_pose_cell_ = cell;
-            publish_pose(t, map_odom_ * buffer_.back().pose, grown_covariance(buffer_.back()));
+            publish_pose(t, map_pose(alignment_, buffer_.back()), map_covariance(alignment_, buffer_.back()));
           }
         },
         std::chrono::steady_clock::now(), lockstep_timeout_);
@@ -614,21 +591,13 @@ class LocalizationService : public node::Node {
     return stamp - std::prev(it)->stamp_ns <= it->stamp_ns - stamp ? *std::prev(it) : *it;
   }
 
-  // Covariance of map -> base_link at odometry sample `s`: that of the last topology frame grown
-  // by the odometry's growth since, turned into map axes.
-  Matrix6d grown_covariance(const OdometrySample& s) const {
-    const Matrix6d growth = have_frame_ ? s.covariance - frame_sample_.covariance : s.covariance;
-    const Matrix6d ad = adjoint(map_odom_);
-    return nearest_psd(frame_covariance_ + ad * growth * ad.transpose());
-  }
-
   void on_topology(const v1::TopologyGraph& m) {
     if (state() != node::State::kActive) return;
     const std::string what = "topology frame " + std::to_string(m.header().seq());
     if (m.header().frame_id() != kBaseFrame)
       throw std::invalid_argument(frame_error(what, m.header().frame_id(), kBaseFrame));
     const std::int64_t stamp = m.header().stamp_ns();
-    if (have_frame_ && stamp <= last_frame_stamp_ns_)
+    if (alignment_.have_frame && stamp <= last_frame_stamp_ns_)
       throw std::invalid_argument(fmt::format("{}: stamp {} ns is not after the previous frame's {} ns", what, stamp,
                                               last_frame_stamp_ns_));
     frame_nodes_.clear();
@@ -653,16 +622,11 @@ class LocalizationService : public node::Node {
                    what, static_cast<double>(s.stamp_ns - stamp) * 1e-9, static_cast<double>(max_prior_gap_ns_) * 1e-9,
                    stale_priors_);
     }
-    const Eigen::Isometry3d prior = map_odom_ * s.pose;
     const std::size_t before = matcher_->map.size();
-    const MatchResult r = match_topology(*matcher_params_, *matcher_, frame_nodes_, prior, grown_covariance(s));
+    const MatchResult r = align_frame(*matcher_params_, *matcher_, alignment_, frame_nodes_, s);
     const std::size_t dropped = cap_map(before);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
-    map_odom_ = r.pose * s.pose.inverse();
-    frame_covariance_ = r.covariance;
-    frame_sample_ = s;
-    have_frame_ = true;
     last_frame_stamp_ns_ = stamp;
     ++frames_;
     corrected_ += r.corrected;
@@ -677,7 +641,7 @@ class LocalizationService : public node::Node {
     if (lockstep()) return;  // poses on the ticks' grid (answer_pending)
     const OdometrySample& latest = buffer_.empty() ? s : buffer_.back();
     if (latest.stamp_ns > s.stamp_ns)
-      publish_pose(latest.stamp_ns, map_odom_ * latest.pose, grown_covariance(latest));
+      publish_pose(latest.stamp_ns, map_pose(alignment_, latest), map_covariance(alignment_, latest));
     else
       publish_pose(std::max(stamp, s.stamp_ns), r.pose, r.covariance);
   }
@@ -716,7 +680,7 @@ class LocalizationService : public node::Node {
     if (had_frame_pose || buffer_.empty()) return;
     const OdometrySample& s = buffer_.back();
     if (s.stamp_ns <= last_pose_stamp_ns_) return;
-    publish_pose(s.stamp_ns, map_odom_ * s.pose, grown_covariance(s));
+    publish_pose(s.stamp_ns, map_pose(alignment_, s), map_covariance(alignment_, s));
     pose_since_tick_ = false;
   }
 
@@ -727,7 +691,7 @@ class LocalizationService : public node::Node {
     if (s.map.empty() || (!full && changes.empty())) return;
     if (full && map_publications_ > 0 && changes.empty()) return;  // nothing new: a late joiner has the last one
     map_msg_.Clear();
-    map_msg_.mutable_header()->set_stamp_ns(have_frame_ ? last_frame_stamp_ns_ : now().count());
+    map_msg_.mutable_header()->set_stamp_ns(alignment_.have_frame ? last_frame_stamp_ns_ : now().count());
     map_msg_.mutable_header()->set_frame_id(kMapFrame);
     const auto add = [this](const MapNode& n) {
       auto* out = map_msg_.add_nodes();
@@ -817,10 +781,7 @@ class LocalizationService : public node::Node {
   std::optional<std::int64_t> last_odometry_pub_ns_;
   OdometryEstimate last_estimate_;
 
-  Eigen::Isometry3d map_odom_ = Eigen::Isometry3d::Identity();
-  Matrix6d frame_covariance_ = Matrix6d::Zero();  // map -> base_link at the last frame
-  OdometrySample frame_sample_;                   // the odometry sample that frame was matched from
-  bool have_frame_ = false;
+  MapAlignment alignment_;
   std::int64_t last_frame_stamp_ns_ = 0;
   std::vector<FrameNode> frame_nodes_;
   MatchResult last_result_;

@@ -116,6 +116,8 @@ void MatcherParams::validate() const {
   require(confidence_observations > 0, "confidence_observations", confidence_observations, "must be > 0");
   require(residual_floor > 0, "residual_floor", residual_floor, "must be > 0 m");
   require(max_range > 0, "max_range", max_range, "must be > 0 m");
+  require(label_normal_tolerance > 0 && label_normal_tolerance <= M_PI_2, "label_normal_tolerance", label_normal_tolerance,
+          "must lie in (0, pi/2] rad");
   require(robust_scale > 0 && std::isfinite(robust_scale), "robust_scale", robust_scale, "must be > 0 m");
   require(independent_matches > 0 && std::isfinite(independent_matches), "independent_matches", independent_matches, "must be > 0");
   require(prior_floor_translation > 0 && std::isfinite(prior_floor_translation), "prior_floor_translation",
@@ -166,9 +168,18 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
   s.compensated.assign(frame.begin(), frame.end());
   s.lags.assign(frame.size(), 0.0);
   std::vector<const FrameNode*> confident;
+  const Eigen::Vector3d up = prior.linear().transpose() * Eigen::Vector3d::UnitZ();  // in base_link
+  const double ground_min_up = std::cos(p.label_normal_tolerance), wall_max_up = std::sin(p.label_normal_tolerance);
+  const auto label_consistent = [&](const FrameNode& n) {
+    const double n_up = std::abs(n.normal.dot(up));
+    if (n.label == kLabelSafeGround) return n_up >= ground_min_up;
+    if (n.label == kLabelWall) return n_up <= wall_max_up;
+    return p.match_unknown || (n.label != kLabelUnknown && n.label != kLabelUnspecified);
+  };
   for (std::size_t i = 0; i < frame.size(); ++i) {
     const FrameNode& n = s.compensated[i];
     if (!n.position.allFinite() || !n.normal.allFinite() || n.position.norm() > p.max_range) continue;
+    if (!label_consistent(n)) continue;
     s.lags[i] = std::abs(n.normal.dot(lag_t + lag_w.cross(n.position)));
     const Eigen::Vector3d pos = prior * n.position;
     const Eigen::Vector3d nor = (prior.linear() * n.normal).normalized();
@@ -236,6 +247,7 @@ MatchResult match_topology(const MatcherParams& p, MatcherState& s, const std::v
         Vector6d j;
         j.head<3>() = m.normal;
         j.tail<3>() = (pm - base).cross(m.normal);
+        if (!p.ground_constrains_horizontal && n->label == kLabelSafeGround) j(0) = j(1) = j(5) = 0;
         // Cauchy on the residual and on the lag the node may still carry along its normal.
         const double w = (0.5 + 0.5 * m.confidence) / ((1.0 + r * r / c2) * (1.0 + lag * lag / l2));
         normal += w * j * j.transpose();

@@ -30,6 +30,10 @@
 //     the match, so the prior holds there with its covariance.
 //  5. Gate: a correction whose Mahalanobis distance from the prior (covariance prior + match)
 //     exceeds `gate_chi2` is refused: the prior is kept and the frame's nodes are not inserted.
+//  0. Label consistency: nodes the micro level could not classify (unknown: inconsistent normals),
+//     and safe-ground or wall nodes whose normal contradicts their label, are not used; on rough
+//     ground they were a third of the nodes, and their random steep normals made x and y look
+//     constrained, so that the GNG lag dragged the pose back along them.
 //  6. Insertion (Th. 5.1.2.3): a confident node within `merge_distance` of a matched map node with
 //     a similar normal is merged into it (observation-weighted mean of position and normal, the
 //     latest non-zero label); others become new map nodes. A map node's confidence
@@ -48,6 +52,7 @@ namespace felis::localization {
 
 // Labels of the micro level (felis.v1.SurfaceLabel numbers).
 using Label = std::uint8_t;
+inline constexpr Label kLabelUnspecified = 0, kLabelUnknown = 1, kLabelSafeGround = 2, kLabelWall = 3;
 
 struct MatcherParams {
   int stable_frames = 3;
@@ -78,6 +83,15 @@ struct MatcherParams {
   double prior_floor_tilt = 1e-4;          // rad, about x and y: the IMU measures roll and pitch
   double gate_chi2 = 22.5;            // Mahalanobis^2 of the correction; 6 dof at 99.9 %
   double max_range = 4.0;             // m, frame nodes farther from base_link are not used
+  // Label consistency (the labels of Th. 5.1's input): a safe-ground node whose normal leans more
+  // than this from the prior's vertical, or a wall node whose normal is more than this from
+  // horizontal, has a normal its own surface contradicts (a sparse chain's edges, not a facet)
+  // and is not used. pi/2: no test.
+  double label_normal_tolerance = 0.25;  // rad (14 deg)
+  bool match_unknown = false;         // use unlabelled and unknown-label nodes (inconsistent normals)
+  // Safe ground constrains z, roll and pitch only: the bumps of rough ground are too small and
+  // their GNG nodes too lagged to fix x, y and yaw (which walls and obstacles do).
+  bool ground_constrains_horizontal = false;
   void validate() const;              // throws std::invalid_argument naming the field
 };
 
