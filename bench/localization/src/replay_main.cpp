@@ -7,6 +7,7 @@
 // JSON lines on stdout: one record per (run, time mark), one summary per run.
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
