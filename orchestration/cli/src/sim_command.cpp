@@ -122,7 +122,7 @@ int sim_run(const SimRunOptions& o) {
         for (const auto& [k, v] : e.fields)
           if (k == "leg") controller->injure(v);
       }
-      if (!o.json) std::cerr << "  " << std::fixed << e.t << " s  " << e.text << "\n";
+      if (!o.json) std::cerr << "  " << std::fixed << e.t << " s  " << (e.warning ? "warning: " : "") << e.text << "\n";
     }
     gait_samples.push_back(tools::gait_sample(run.truth()));
     if (m.tof_due) run.render_tof(*frame, true);

@@ -1,6 +1,7 @@
 #include "felis/sim/contact_model.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -151,15 +152,21 @@ ContactScene::ContactScene(const World& world)
   }
   for (const Box& b : world.boxes) {
     PreparedBox p;
-    p.inverse = b.pose.inverse();
-    p.rotation = b.pose.linear();
     p.half_size = b.size / 2;
-    p.center = b.pose.translation();
     p.bounding_radius = p.half_size.norm();
     if (b.appears_at) p.appears_at = *b.appears_at;
     boxes_.push_back(p);
+    move_box(boxes_.size() - 1, b.pose);
   }
   rungs_ = world.rungs;
+}
+
+void ContactScene::move_box(std::size_t index, const Eigen::Isometry3d& pose) {
+  assert(index < boxes_.size());
+  PreparedBox& p = boxes_[index];
+  p.inverse = pose.inverse();
+  p.rotation = pose.linear();
+  p.center = pose.translation();
 }
 
 void ContactScene::query(const Eigen::Vector3d& c, double r, double t,

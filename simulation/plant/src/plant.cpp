@@ -109,9 +109,9 @@ class Plant::Impl {
 
   // Immutable model.
   const robot::RobotDescription desc;
-  const World world;
+  World world;  // boxes move with move_box(); the rest is fixed
   const PlantParams params;
-  const ContactScene scene;
+  ContactScene scene;
   ContactLaw law;
   std::vector<ServoParams> servos;  // per joint
 
@@ -866,6 +866,15 @@ void Plant::injure(int leg, InjuryMode mode, double factor) {
   const robot::Leg& l = m.desc.legs()[leg];
   for (int j : {l.hip_y, l.hip_x, l.hip_z, l.knee, l.claw}) m.limit_scale[j] = scale;
   m.out_valid = false;
+}
+
+void Plant::move_box(std::size_t index, const Eigen::Isometry3d& pose) {
+  if (index >= impl_->world.boxes.size()) {
+    throw std::out_of_range("Plant::move_box: no box " + std::to_string(index) + " (the world has " +
+                            std::to_string(impl_->world.boxes.size()) + ")");
+  }
+  impl_->world.boxes[index].pose = pose;
+  impl_->scene.move_box(index, pose);
 }
 
 void Plant::injure(const std::string& leg, InjuryMode mode, double factor) {

@@ -256,8 +256,16 @@ struct Runner::Impl {
       f.t = e.at;
       f.kind = kind_name(e);
       if (const auto* o = std::get_if<ObstacleAppears>(&e.what)) {
-        f.text = "obstacle " + o->box.name + " appears at (" + std::to_string(o->box.x) + ", " + std::to_string(o->box.y) + ")";
-        f.fields = {{"box", o->box.name}, {"x", std::to_string(o->box.x)}, {"y", std::to_string(o->box.y)}};
+        const Box& b = appear(o->box);
+        const Eigen::Vector3d p = b.pose.translation();
+        f.text = "obstacle " + b.name + " appears at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")";
+        f.fields = {{"box", b.name}, {"x", std::to_string(p.x())}, {"y", std::to_string(p.y())}};
+        const std::string inside = contacts_inside(b);
+        if (!inside.empty()) {
+          f.text += ", overlapping the robot's " + inside;
+          f.fields.emplace_back("overlaps", inside);
+          f.warning = true;
+        }
       } else if (const auto* l = std::get_if<LegInjured>(&e.what)) {
         plant.injure(l->leg, l->mode == InjuryKind::kLimp ? InjuryMode::kLimp : InjuryMode::kWeak, l->factor);
         f.text = "leg " + l->leg + " " + to_string(l->mode);
@@ -268,6 +276,35 @@ struct Runner::Impl {
       }
       m.events.push_back(std::move(f));
     }
+  }
+
+  // The box of an obstacle event, placed now when it is relative to the robot.
+  const Box& appear(const BoxPlacement& placement) {
+    std::size_t i = 0;
+    while (world.boxes[i].name != placement.name) ++i;  // build_world made one box per event
+    if (placement.relative_to_robot) {
+      const PlantState& st = plant.state();
+      const Eigen::Matrix3d r = st.base.orientation.toRotationMatrix();
+      const Box b = place_box(world, placement, st.base.position.x(), st.base.position.y(), std::atan2(r(1, 0), r(0, 0)));
+      world.boxes[i].pose = b.pose;
+      plant.move_box(i, b.pose);
+    }
+    return world.boxes[i];
+  }
+
+  // The robot's contact spheres that the box overlaps now, comma-separated.
+  std::string contacts_inside(const Box& b) const {
+    constexpr double kMargin = 0.005;  // m
+    const PlantState& st = plant.state();
+    const Eigen::Isometry3d to_box = b.pose.inverse();
+    const Eigen::Vector3d half = b.size / 2;
+    std::string names;
+    for (const auto& c : robot.contacts()) {
+      const Eigen::Vector3d local = to_box * (st.links[c.link_index] * c.center);
+      const Eigen::Vector3d nearest = local.cwiseMax(-half).cwiseMin(half);
+      if ((local - nearest).norm() < c.radius + kMargin) names += (names.empty() ? "" : ", ") + c.name;
+    }
+    return names;
   }
 
   void step() {

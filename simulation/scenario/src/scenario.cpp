@@ -285,7 +285,7 @@ const std::vector<std::string> kPlanningKeys = {"unit", "resolution", "roughness
 const std::vector<std::string> kLadderKeys = {"distance",   "rungs",    "rung_spacing", "rung_length", "rung_radius",
                                               "top_height", "wall_gap", "floor_depth",  "floor_width", "stile_width"};
 const std::vector<std::string> kEventKinds = {"obstacle_appears", "leg_injured", "sensor_dropout"};
-const std::vector<std::string> kObstacleKeys = {"box", "name", "pose"};
+const std::vector<std::string> kObstacleKeys = {"box", "name", "pose", "relative_to"};
 const std::vector<std::string> kInjuryKeys = {"leg", "mode", "factor"};
 const std::vector<std::string> kDropoutKeys = {"sensor", "duration"};
 
@@ -538,6 +538,10 @@ Event Parser::event(const Map& m, double duration) const {
     ObstacleAppears o;
     o.box = box(m);
     o.box.appears_at = e.at;
+    if (m.has("relative_to")) o.box.relative_to_robot = m.choice("relative_to", {"world", "robot"}, "placement frame") == "robot";
+    if (o.box.relative_to_robot && o.box.z) {
+      m.map("pose").fail("z", "not allowed with relative_to: robot (the box rests on the ground ahead of the robot)");
+    }
     e.what = o;
   } else if (kind == "leg_injured") {
     LegInjured l;
@@ -674,23 +678,32 @@ World build_world(const Scenario& s) {
   w.name = s.name;
   w.ground.mu_static = spec.mu_static;
   w.ground.mu_dynamic = spec.mu_dynamic;
-  const auto place = [&](const BoxPlacement& b) {
-    if (b.z) {
-      Box box;
-      box.name = b.name;
-      box.size = b.size;
-      box.pose = Eigen::Translation3d(b.x, b.y, *b.z) * Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ());
-      box.appears_at = b.appears_at;
-      return box;
-    }
-    return place_on_ground(w.ground, b.name, b.size, b.x, b.y, b.yaw, b.appears_at);
-  };
+  const auto place = [&](const BoxPlacement& b) { return place_box(w, b, s.start.x, s.start.y, s.start.yaw); };
   for (const BoxPlacement& b : spec.boxes) w.boxes.push_back(place(b));
   for (const Event& e : s.events) {
     if (const auto* o = std::get_if<ObstacleAppears>(&e.what)) w.boxes.push_back(place(o->box));
   }
   validate(w);
   return w;
+}
+
+Box place_box(const World& world, const BoxPlacement& b, double base_x, double base_y, double base_yaw) {
+  double x = b.x, y = b.y, yaw = b.yaw;
+  if (b.relative_to_robot) {
+    const double c = std::cos(base_yaw), s = std::sin(base_yaw);
+    x = base_x + c * b.x - s * b.y;
+    y = base_y + s * b.x + c * b.y;
+    yaw = base_yaw + b.yaw;
+  }
+  if (b.z) {
+    Box box;
+    box.name = b.name;
+    box.size = b.size;
+    box.pose = Eigen::Translation3d(x, y, *b.z) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+    box.appears_at = b.appears_at;
+    return box;
+  }
+  return place_on_ground(world.ground, b.name, b.size, x, y, yaw, b.appears_at);
 }
 
 ScenarioOutcome evaluate(const Scenario& s, const World& w, const std::vector<BaseSample>& trajectory) {

@@ -143,12 +143,15 @@ void fill_ground_truth(const Runner& run, v1::GroundTruth& out) {
     for (const auto& b : boxes) {
       auto* o = out.add_obstacles();
       o->set_name(b.name);
-      set(*o->mutable_pose()->mutable_position(), b.pose.translation());
-      set(*o->mutable_pose()->mutable_orientation(), Eigen::Quaterniond(b.pose.linear()));
       set(*o->mutable_size(), b.size);
     }
   }
-  for (std::size_t i = 0; i < boxes.size(); ++i) out.mutable_obstacles(static_cast<int>(i))->set_present(boxes[i].is_present(s.time));
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    auto& o = *out.mutable_obstacles(static_cast<int>(i));
+    set(*o.mutable_pose()->mutable_position(), boxes[i].pose.translation());  // relative obstacles move when they appear
+    set(*o.mutable_pose()->mutable_orientation(), Eigen::Quaterniond(boxes[i].pose.linear()));
+    o.set_present(boxes[i].is_present(s.time));
+  }
   out.clear_leg_weakness();
   for (const auto& l : legs) out.add_leg_weakness(1.0 - s.joints[l.knee].limit_scale);
   out.set_fallen(run.fallen());
@@ -159,7 +162,8 @@ void fill_event(const FiredEvent& event, v1::SystemEvent& out) {
   header(*out.mutable_header(), event.t, "");
   out.set_kind(event.kind);
   out.set_source("sim");
-  out.set_severity(event.kind == "leg_injured" || event.kind == "sensor_dropout" ? v1::LOG_LEVEL_WARN : v1::LOG_LEVEL_INFO);
+  const bool warn = event.warning || event.kind == "leg_injured" || event.kind == "sensor_dropout";
+  out.set_severity(warn ? v1::LOG_LEVEL_WARN : v1::LOG_LEVEL_INFO);
   out.set_text(event.text);
   for (const auto& [k, v] : event.fields) add_field(*out.mutable_fields(), k, v);
 }

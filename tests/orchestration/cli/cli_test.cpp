@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -297,15 +298,24 @@ TEST(FelisCli, LogCompareTellsIdenticalRunsFromDifferentOnesWhateverTheWritersIn
   for (const auto& f : {a, b, c, text}) std::remove(f.c_str());
 }
 
-// The default scenario's cuboid appears at 6 s where the robot walking at S_STIM 2 stands: it
-// rises under the feet and the robot walks on (it used to be thrown, tilt 170 deg, #22 item 7).
-TEST(FelisCli, SimRunOfTheDefaultScenarioKeepsTheRobotUprightWhenTheCuboidAppearsUnderIt) {
-  const auto r = felis_cli({"sim", "run", std::string(FELIS_SCENARIOS) + "/default.yaml", "--motion", "locomotion",
-                            "--duration", "12", "-q"});
+// The default scenario with its cuboid placed under the robot (x 0 in the robot's frame, not 1.4 m
+// ahead) at 6 s: it rises under the feet and the robot walks on (it used to be thrown, tilt 170
+// deg, #22 item 7), and the run warns of what the box overlaps.
+TEST(FelisCli, SimRunKeepsTheRobotUprightWhenTheCuboidAppearsUnderItAndWarnsOfTheOverlap) {
+  std::ifstream in(std::string(FELIS_SCENARIOS) + "/default.yaml");
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string ahead = "pose: {x: 1.4, y: 0.0, yaw_deg: 90}, relative_to: robot";
+  ASSERT_NE(yaml.find(ahead), std::string::npos);
+  yaml.replace(yaml.find(ahead), ahead.size(), "pose: {x: 0.0, y: 0.0, yaw_deg: 90}, relative_to: robot");
+  const auto scenario = write_temp("cli_cuboid_under.yaml", yaml);
+  const auto r = felis_cli({"sim", "run", scenario, "--motion", "locomotion", "--duration", "12", "-q"});
+  std::remove(scenario.c_str());
   EXPECT_NE(r.out.find("pass  no_fall"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("plant_stable"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("warning: obstacle cuboid_300x200x40 appears at"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("overlapping the robot's"), std::string::npos) << r.out;
   const std::regex tilt(R"(max_tilt_deg = ([0-9.]+))");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.out, m, tilt)) << r.out;
-  EXPECT_LT(std::stod(m[1]), 12.0) << "measured 8.1 deg";
+  EXPECT_LT(std::stod(m[1]), 8.0) << "measured 4.3 deg";
 }

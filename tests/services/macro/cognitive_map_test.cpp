@@ -70,6 +70,25 @@ TEST(CognitiveMap, WallLabelsBlockAndLeavingTheMeshIsInfinite) {
   EXPECT_FALSE(std::isfinite(map.segment_cost({0.5, 0.7}, {-1.0, 0.7})));
 }
 
+// A wall of nodes along x = 1.6 for y <= 0.8 (0.2 m grid): passing its end costs more the closer
+// it keeps, and nothing with wall_weight 0; far from it the cost is that of flat ground.
+TEST(CognitiveMap, WallsRaiseTheCostNearThemSoThatPathsKeepTheBodyOffTheirEnds) {
+  const auto walled = [](double weight) {
+    Embodiment e;
+    e.wall_weight = weight;
+    auto map = grid_map(16, 16, 0.0, 0.0, 0.2, [](double, double) { return 0.0; }, e);
+    for (std::uint32_t j = 0; j <= 4; ++j) map.upsert({j * 16 + 8, {1.6, j * 0.2, 0.0}, Eigen::Vector3d::UnitZ(), Label::kWall});
+    return map;
+  };
+  const auto map = walled(4.0), plain = walled(0.0);
+  const double close = map.segment_cost({0.5, 1.2}, {2.7, 1.2});  // 0.4 m past the wall's end
+  const double wide = map.segment_cost({0.5, 2.0}, {2.7, 2.0});   // 1.2 m past it
+  EXPECT_GT(close, plain.segment_cost({0.5, 1.2}, {2.7, 1.2}) * 1.1);
+  EXPECT_GT(close, wide * 1.1);
+  EXPECT_NEAR(wide, plain.segment_cost({0.5, 2.0}, {2.7, 2.0}), 1e-9);
+  EXPECT_NEAR(wide, 2.2, 1e-9);
+}
+
 TEST(CognitiveMap, ObstacleReportBlocksItsFootprintRaisesCostAroundItAndClears) {
   auto map = grid_map(30, 30, 0.0, 0.0, 0.1, [](double, double) { return 0.0; });
   const double before = map.segment_cost({0.2, 1.5}, {2.8, 1.5});

@@ -117,6 +117,28 @@ TEST(ContactGeometry, BoxesCountFromTheirAppearanceOnRisingOutOfTheGroundOverAQu
   }
 }
 
+TEST(ContactGeometry, AMovedBoxTouchesAtItsNewPoseOnly) {
+  World w = flat_world();
+  Box b;
+  b.name = "ahead";
+  b.pose.translation() = Eigen::Vector3d(0, 0, 0.02);
+  b.size = Eigen::Vector3d(0.3, 0.2, 0.04);
+  w.boxes.push_back(b);
+  ContactScene scene(w);
+  Eigen::Isometry3d moved = Eigen::Translation3d(2, 1, 0.02) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+  scene.move_box(0, moved);
+  std::vector<ContactHit> hits;
+  scene.query(Eigen::Vector3d(0, 0, 0.055), 0.02, 1.0, hits);
+  EXPECT_TRUE(hits.empty());
+  // Turned a quarter: its 0.3 m length now lies along y, so (2, 1.12) is on it and (2.12, 1) not.
+  scene.query(Eigen::Vector3d(2, 1.12, 0.055), 0.02, 1.0, hits);
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_EQ(hits[0].geometry.kind, GeometryId::Kind::kBox);
+  EXPECT_NEAR(hits[0].depth, 0.005, 1e-12);
+  scene.query(Eigen::Vector3d(2.12, 1, 0.055), 0.02, 1.0, hits);
+  EXPECT_TRUE(hits.empty());
+}
+
 TEST(ContactGeometry, SphereAgainstABoxEdgeAndFromInside) {
   const Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d half(0.1, 0.1, 0.1);

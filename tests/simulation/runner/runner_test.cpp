@@ -93,6 +93,55 @@ TEST(Runner, ALegInjuryReachesThePlantAtItsEventTime) {
   EXPECT_TRUE(fired);
 }
 
+// The fired obstacle event of a run of `yaml`'s scenario, with the robot's planar pose then.
+struct Appearance {
+  FiredEvent event;
+  Eigen::Vector3d base = Eigen::Vector3d::Zero();  // x, y, yaw
+  Box box;
+};
+Appearance run_until_obstacle(const std::string& yaml) {
+  Runner run(robot_description(), parse_scenario(yaml, "runner_test.yaml"));
+  while (!run.finished()) {
+    const sim::PlantState& st = run.truth();
+    const Eigen::Matrix3d r = st.base.orientation.toRotationMatrix();
+    const Eigen::Vector3d base(st.base.position.x(), st.base.position.y(), std::atan2(r(1, 0), r(0, 0)));
+    run.step();
+    for (const auto& e : run.measurements().events)
+      if (e.kind == "obstacle_appears") return {e, base, run.world().boxes.back()};
+  }
+  ADD_FAILURE() << "no obstacle event";
+  return {};
+}
+
+TEST(Runner, AnObstacleRelativeToTheRobotAppearsInItsHeadingFrameWhereItStandsAtTheEventTime) {
+  const Appearance a = run_until_obstacle(
+      "seed: 5\nduration: 0.6\nworld: {kind: flat}\nstart: {x: 0.5, y: -0.3, yaw_deg: 90}\nevents:\n"
+      "  - {at: 0.3, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 0.8, y: 0.1}, relative_to: robot}\n");
+  const double c = std::cos(a.base.z()), s = std::sin(a.base.z());
+  const Eigen::Vector2d expected = a.base.head<2>() + Eigen::Vector2d(c * 0.8 - s * 0.1, s * 0.8 + c * 0.1);
+  EXPECT_NEAR(a.box.pose.translation().x(), expected.x(), 1e-9);
+  EXPECT_NEAR(a.box.pose.translation().y(), expected.y(), 1e-9);
+  EXPECT_NEAR(expected.x(), 0.4, 0.02);  // the robot has stood, not walked
+  EXPECT_NEAR(expected.y(), 0.5, 0.02);
+  const Eigen::Vector3d axis = a.box.pose.linear().col(0);
+  EXPECT_NEAR(std::atan2(axis.y(), axis.x()), a.base.z(), 1e-9);
+  EXPECT_FALSE(a.event.warning);
+  EXPECT_NE(a.event.text.find("appears at (" + std::to_string(a.box.pose.translation().x())), std::string::npos) << a.event.text;
+}
+
+TEST(Runner, AnObstacleAppearingInsideTheRobotIsAWarningNamingTheContactsItOverlaps) {
+  const Appearance a = run_until_obstacle(
+      "seed: 5\nduration: 0.6\nworld: {kind: flat}\nevents:\n"
+      "  - {at: 0.3, kind: obstacle_appears, box: {name: slab, size: [0.6, 0.4, 0.04]}, pose: {x: 0, y: 0}}\n");
+  EXPECT_TRUE(a.event.warning);
+  std::string overlaps;
+  for (const auto& [k, v] : a.event.fields)
+    if (k == "overlaps") overlaps = v;
+  EXPECT_NE(overlaps.find("lf_foot"), std::string::npos) << overlaps;  // every paw stands on its place
+  EXPECT_NE(overlaps.find("rh_foot"), std::string::npos) << overlaps;
+  EXPECT_NE(a.event.text.find("overlapping the robot's " + overlaps), std::string::npos) << a.event.text;
+}
+
 TEST(Runner, SensorDropoutsBlankTheirSensorOverTheirWindow) {
   Runner run(robot_description(), make("  - {at: 0.1, kind: sensor_dropout, sensor: imu, duration: 0.1}\n"
                                        "  - {at: 0.1, kind: sensor_dropout, sensor: tof, duration: 0.2}\n"

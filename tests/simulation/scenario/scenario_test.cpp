@@ -80,8 +80,10 @@ TEST(ScenarioLibrary, DefaultIsRoughGroundSuddenObstacleAndAPlannedRoute) {
   const auto& o = std::get<ObstacleAppears>(s.events[0].what);
   EXPECT_EQ(o.box.cuboid, "cuboid_300x200x40");
   EXPECT_DOUBLE_EQ(*o.box.appears_at, 6.0);
+  EXPECT_TRUE(o.box.relative_to_robot);  // 1.4 m ahead of the robot wherever it is at 6 s
   const World w = build_world(s);
-  // The obstacle is a timed box of the world, resting on the rough ground.
+  // The obstacle is a timed box of the world, resting on the rough ground (until it appears, 1.4 m
+  // ahead of the start pose).
   const Box* b = nullptr;
   for (const Box& x : w.boxes) {
     if (x.name == "cuboid_300x200x40") b = &x;
@@ -250,6 +252,43 @@ TEST(ScenarioErrors, CrossFieldChecks) {
                      "  - {at: 1, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 1, y: 0}}\n"
                      "  - {at: 2, kind: obstacle_appears, box: cuboid_300x200x40, name: second, pose: {x: 2, y: 0}}\n"),
             "");
+}
+
+TEST(ScenarioParse, AnObstacleRelativeToTheRobotIsPlacedInItsHeadingFrame) {
+  const Scenario s = parse_scenario(std::string(kMinimal) +
+                                        "start: {x: 1, y: 2, yaw_deg: 90}\n"
+                                        "events:\n"
+                                        "  - {at: 1, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 1.4, y: 0.1, yaw_deg: 30},"
+                                        " relative_to: robot}\n"
+                                        "  - {at: 2, kind: obstacle_appears, box: cuboid_200x100x50, pose: {x: 3, y: 0}, relative_to: world}\n",
+                                    "rel.yaml");
+  const auto& rel = std::get<ObstacleAppears>(s.events[0].what).box;
+  EXPECT_TRUE(rel.relative_to_robot);
+  EXPECT_FALSE(std::get<ObstacleAppears>(s.events[1].what).box.relative_to_robot);
+  // 1.4 m ahead of a robot at (1, 2) facing +y, 0.1 m to its left: (0.9, 3.4), turned 120 deg.
+  const World w = build_world(s);
+  EXPECT_NEAR(w.boxes[0].pose.translation().x(), 0.9, 1e-12);
+  EXPECT_NEAR(w.boxes[0].pose.translation().y(), 3.4, 1e-12);
+  const Eigen::Vector3d axis = w.boxes[0].pose.linear().col(0);
+  EXPECT_NEAR(std::atan2(axis.y(), axis.x()), 120 * kDeg, 1e-9);
+  const Box later = place_box(w, rel, -1, 0, 0);  // where the runner puts it for a robot at (-1, 0) facing +x
+  EXPECT_NEAR(later.pose.translation().x(), 0.4, 1e-12);
+  EXPECT_NEAR(later.pose.translation().y(), 0.1, 1e-12);
+  EXPECT_NEAR(w.boxes[1].pose.translation().x(), 3, 1e-12);
+}
+
+TEST(ScenarioErrors, RelativeToTakesWorldOrRobotAndNoHeight) {
+  EXPECT_EQ(error_of(std::string(kMinimal) +
+                     "events:\n  - {at: 1, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 1, y: 0}, relative_to: goal}\n"),
+            "bad.yaml:5: events[0].relative_to: unknown placement frame \"goal\" (expected world or robot)");
+  EXPECT_EQ(error_of(std::string(kMinimal) +
+                     "events:\n  - {at: 1, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 1, y: 0, z: 0.1},"
+                     " relative_to: robot}\n"),
+            "bad.yaml:5: events[0].pose.z: not allowed with relative_to: robot (the box rests on the ground ahead of the robot)");
+  // World boxes stand where the file says: only an event's box can be placed relative to the robot.
+  EXPECT_EQ(error_of("seed: 1\nduration: 10\nworld:\n  kind: flat\n  boxes:\n"
+                     "    - {box: cuboid_300x200x40, pose: {x: 1, y: 0}, relative_to: robot}\n"),
+            "bad.yaml:6: world.boxes[0].relative_to: unknown key");
 }
 
 TEST(ScenarioErrors, FilesAndSyntax) {

@@ -80,8 +80,9 @@ TEST(NavigationEpisode, RefusesAScenarioWithoutAGoal) {
   }
 }
 
-// The default scenario's cuboid appears 1.4 m ahead at 6 s: reported to the planner 0.5 s later,
-// the new path keeps off it, and the robot has walked forward on the provision meanwhile.
+// The default scenario's cuboid appears 1.4 m ahead of the robot at 6 s: reported to the planner
+// 0.5 s later where it appeared, the new path keeps off it, and the robot has walked forward on the
+// provision meanwhile.
 TEST(NavigationEpisode, ReportsTheSuddenObstacleAndReplansAroundIt) {
   auto s = scenario("default.yaml");
   s.duration = 7.0;
@@ -93,8 +94,12 @@ TEST(NavigationEpisode, ReportsTheSuddenObstacleAndReplansAroundIt) {
   EXPECT_EQ(r.obstacle_reports, 1);
   EXPECT_EQ(r.plans, 2);
   EXPECT_EQ(r.status, felis::behavior::FollowStatus::kFollowing);
-  // cuboid_300x200x40 at (1.4, 0) turned by 90 deg: 0.2 m along x, 0.3 m along y.
-  EXPECT_GT(clearance(r.path, {1.4, 0.0}, {0.1, 0.15}), 0.1);
+  const auto& box = run.world().boxes.back();
+  ASSERT_EQ(box.name, "cuboid_300x200x40");
+  const Eigen::Vector2d at = box.pose.translation().head<2>();
+  EXPECT_GT(at.norm(), 1.4 + 0.3);  // ahead of where the robot had walked to by 6 s
+  const Eigen::Vector2d half = (box.pose.linear().cwiseAbs() * (box.size / 2)).head<2>();
+  EXPECT_GT(clearance(r.path, at, half), 0.1);
   EXPECT_GT(run.truth().base.position.x(), 0.3);
   EXPECT_FALSE(run.fallen());
 }

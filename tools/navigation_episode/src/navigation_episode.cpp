@@ -128,8 +128,9 @@ struct NavigationDriver::Impl {
     behavior::set_path(follower, path, goal_tolerance);
   }
 
-  // The obstacle's axis-aligned footprint into the map, the costs around it, a new plan.
-  bool report_obstacles(double t, const Eigen::Vector2d& robot) {
+  // The obstacle's axis-aligned footprint into the map, the costs around it, a new plan. The box
+  // is read from the run's world: one placed relative to the robot is where it appeared.
+  bool report_obstacles(double t, const sim::World& world, const Eigen::Vector2d& robot) {
     bool reported = false;
     for (auto it = sudden.begin(); it != sudden.end();) {
       if (t < *it->appears_at + params.obstacle_report_delay) {
@@ -138,8 +139,9 @@ struct NavigationDriver::Impl {
       }
       cm::ObstacleReport o;
       o.id = static_cast<std::uint32_t>(report.obstacle_reports + 1);
-      o.center = it->pose.translation().head<2>();
-      o.half_size = (it->pose.linear().cwiseAbs() * (it->size / 2)).head<2>();
+      const sim::Box& b = *std::find_if(world.boxes.begin(), world.boxes.end(), [&](const sim::Box& w) { return w.name == it->name; });
+      o.center = b.pose.translation().head<2>();
+      o.half_size = (b.pose.linear().cwiseAbs() * (b.size / 2)).head<2>();
       map.report_obstacle(o);
       planner::update_costs(graph, map, o.center, cm::obstacle_reach(map.embodiment(), o));
       ++report.obstacle_reports;
@@ -175,7 +177,7 @@ struct NavigationDriver::Impl {
         in.pose = odometry_pose;
       }
       in.pose_time = t;
-      report_obstacles(t, {in.pose.x, in.pose.y});
+      report_obstacles(t, run.world(), {in.pose.x, in.pose.y});
       last = behavior::step_path_follower(params.follower, follower, in);
       if (last.status == behavior::FollowStatus::kOffPath && t - last_replan >= params.replan_interval) {
         last_replan = t;

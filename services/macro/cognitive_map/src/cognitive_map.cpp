@@ -27,7 +27,7 @@ struct FaceData {
   double slope = 0;
   double roughness = 0;
   double success = 1;
-  double obstacle_cost = 0;  // s_unp per metre
+  double obstacle_cost = 0;  // s_unp per metre, of reported obstacles and of walls nearby
   bool traversable = true;
 };
 
@@ -80,6 +80,8 @@ void Embodiment::validate() const {
   require_in("obstacle_weight", obstacle_weight, 0.0, 1e6);
   require_in("obstacle_influence", obstacle_influence, 1e-6, 100.0);
   require_in("obstacle_margin", obstacle_margin, 0.0, 100.0);
+  require_in("wall_weight", wall_weight, 0.0, 1e6);
+  require_in("wall_influence", wall_influence, 1e-6, 100.0);
   require_in("prior_successes", prior_successes, 1e-6, 1e6);
 }
 
@@ -98,6 +100,40 @@ struct CognitiveMap::Impl {
   mutable std::mutex refresh_mutex;
   mutable bool dirty = false;                          // every face needs recomputing
   mutable std::vector<std::pair<Eigen::Vector2d, double>> dirty_regions;  // or only those near these
+  // Wall nodes in x-y buckets of the wall cost's reach, rebuilt with every full recompute.
+  mutable std::unordered_map<std::int64_t, std::vector<Eigen::Vector2d>> wall_buckets;
+
+  double wall_reach() const { return kInfluenceSigmas * embodiment.wall_influence; }
+  std::int64_t bucket_key(long ix, long iy) const { return (static_cast<std::int64_t>(ix) << 32) ^ (iy & 0xffffffffL); }
+  long bucket_of(double v) const { return static_cast<long>(std::floor(v / wall_reach())); }
+
+  void bucket_walls() const {
+    wall_buckets.clear();
+    if (embodiment.wall_weight <= 0) return;
+    for (const auto& [id, en] : entries) {
+      if (en.node.label != Label::kWall) continue;
+      const Eigen::Vector2d p = en.node.position.head<2>();
+      wall_buckets[bucket_key(bucket_of(p.x()), bucket_of(p.y()))].push_back(p);
+    }
+  }
+
+  // The walls' share of the cost per metre at x-y point c: each wall node within reach adds a
+  // Gaussian of its distance, as an obstacle report's s_unp does (the body keeps off walls too).
+  double wall_cost(const Eigen::Vector2d& c) const {
+    double cost = 0;
+    const double reach = wall_reach(), two_s2 = 2 * embodiment.wall_influence * embodiment.wall_influence;
+    const long bx = bucket_of(c.x()), by = bucket_of(c.y());
+    for (long ix = bx - 1; ix <= bx + 1; ++ix)
+      for (long iy = by - 1; iy <= by + 1; ++iy) {
+        const auto it = wall_buckets.find(bucket_key(ix, iy));
+        if (it == wall_buckets.end()) continue;
+        for (const Eigen::Vector2d& w : it->second) {
+          const double d2 = (w - c).squaredNorm();
+          if (d2 <= reach * reach) cost += embodiment.wall_weight * std::exp(-d2 / two_s2);
+        }
+      }
+    return cost;
+  }
 
   void changed() {
     ++revision;
@@ -114,6 +150,7 @@ struct CognitiveMap::Impl {
   void refresh() const {
     std::lock_guard lock(refresh_mutex);
     if (dirty) {
+      bucket_walls();
       for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) compute_face(f);
       dirty = false;
       dirty_regions.clear();
@@ -184,7 +221,7 @@ struct CognitiveMap::Impl {
       failures += en.failures;
     }
     const Eigen::Vector2d centroid = (p0 + p1 + p2).head<2>() / 3.0;
-    d.obstacle_cost = 0;
+    d.obstacle_cost = wall_cost(centroid);
     for (const auto& o : obstacles) {
       const Eigen::Vector2d half = o.half_size.array() + e.obstacle_margin;
       bool inside = box_distance(centroid, o.center, half) == 0.0;

@@ -237,6 +237,10 @@ class PlannerService : public node::Node {
                  "Peak s_unp at an obstacle's edge");
     s.add_double("embodiment.obstacle_influence", e.obstacle_influence, Range::closed(1e-6, 100), "m",
                  "Sigma of the s_unp Gaussian outside the footprint");
+    s.add_double("embodiment.wall_weight", e.wall_weight, Range::closed(0, 1e6), "1/m",
+                 "Peak cost per metre at a wall node (0: walls only block)");
+    s.add_double("embodiment.wall_influence", e.wall_influence, Range::closed(1e-6, 100), "m",
+                 "Sigma of the wall cost's Gaussian around each wall node");
     s.add_double("embodiment.prior_successes", e.prior_successes, Range::closed(1e-6, 1e6), "",
                  "Beta prior weight of the geometric success estimate");
     return s;
@@ -258,6 +262,8 @@ class PlannerService : public node::Node {
     e.obstacle_weight = p.get_double("embodiment.obstacle_weight");
     e.obstacle_influence = p.get_double("embodiment.obstacle_influence");
     e.obstacle_margin = p.get_double("obstacle_margin");
+    e.wall_weight = p.get_double("embodiment.wall_weight");
+    e.wall_influence = p.get_double("embodiment.wall_influence");
     e.prior_successes = p.get_double("embodiment.prior_successes");
     NeuralPlannerParams n;
     const auto d = [&](const char* key) { return p.get_double(std::string("neural.") + key); };

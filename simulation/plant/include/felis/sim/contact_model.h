@@ -68,16 +68,19 @@ class ContactScene {
   // (> 0: above), and the ground normal there.
   double ground_clearance(const Eigen::Vector3d& c, double r, Eigen::Vector3d* normal = nullptr) const;
 
+  // Box `index` of the world (precondition: in range) at `pose` (world) from now on.
+  void move_box(std::size_t index, const Eigen::Isometry3d& pose);
+
   double mu_static() const { return mu_static_; }
   double mu_dynamic() const { return mu_dynamic_; }
   std::size_t max_hits() const { return 1 + boxes_.size() + rungs_.size(); }
 
  private:
   struct PreparedBox {
-    Eigen::Isometry3d inverse;
-    Eigen::Matrix3d rotation;
-    Eigen::Vector3d half_size;
-    Eigen::Vector3d center;
+    Eigen::Isometry3d inverse = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d half_size = Eigen::Vector3d::Zero();
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
     double bounding_radius = 0;
     double appears_at = -1e300;
   };

@@ -220,6 +220,11 @@ class Plant {
   void injure(const std::string& leg, InjuryMode mode, double factor = 0);
   void injure(int leg, InjuryMode mode, double factor = 0);
 
+  // Puts world().boxes[index] at `pose` (world) from now on: a scenario's obstacle placed relative
+  // to the robot when it appears. Throws std::out_of_range for a box the world does not have.
+  // reset() and restore() leave the boxes where they are.
+  void move_box(std::size_t index, const Eigen::Isometry3d& pose);
+
   // Back to the initial state of params(): posture, base placed on the ground, commands holding
   // the posture in position mode, healthy servos, time 0. `seed` drives initial_joint_jitter.
   void reset(std::uint64_t seed = 0);

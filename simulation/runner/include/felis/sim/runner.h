@@ -76,6 +76,7 @@ struct FiredEvent {
   std::string kind;   // "obstacle_appears", "leg_injured", "sensor_dropout", "sensor_restored"
   std::string text;   // human-readable
   std::vector<std::pair<std::string, std::string>> fields;
+  bool warning = false;  // something the scenario's author should see (a box appearing inside the robot)
 };
 
 struct PeriodMeasurements {

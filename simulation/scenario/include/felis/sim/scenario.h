@@ -31,6 +31,7 @@
 //   events:                                    # optional, any order (kept sorted by time)
 //     - {at: 6.0, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 1.4, y: 0, yaw_deg: 90}}
 //     - {at: 20, kind: obstacle_appears, box: {name: crate, size: [0.3, 0.3, 0.2]}, pose: {x: 3, y: 0}}
+//     - {at: 8, kind: obstacle_appears, box: cuboid_300x200x40, pose: {x: 1.0, y: 0}, relative_to: robot}
 //     - {at: 30, kind: leg_injured, leg: lf, mode: weak, factor: 0.4}   # mode limp takes no factor
 //     - {at: 40, kind: sensor_dropout, sensor: tof, duration: 2.0}
 //   success:                                   # optional; every criterion given must hold
@@ -44,7 +45,11 @@
 // with the ground normal there (felis/sim/worlds.h place_on_ground); with z it is level with its
 // centre at z. `box` is a catalogue name (Th. 3.3.6: cuboid_700x230x40, cuboid_300x200x40,
 // cuboid_500x140x45, cuboid_200x100x50, cuboid_600x200x45) or an inline {name, size: [length,
-// width, height]}. Box names are unique in a world (a catalogue box is named after the cuboid
+// width, height]}. An obstacle_appears event with `relative_to: robot` (default: world) places its
+// box in the robot's heading frame at the event's time: x ahead of the torso origin, y to its
+// left, yaw from its heading (Th. 3.3.6's obstacle appears in front of the walking robot); such a
+// pose takes no z. Before the event it stands, absent, at that placement from the start pose.
+// Box names are unique in a world (a catalogue box is named after the cuboid
 // unless the entry gives `name`). Legs: lf, rf, lh, rh. Sensors: imu, tof, tof_0..tof_3, lrf, lrf_left,
 // lrf_right, foot, lf_foot, rf_foot, lh_foot, rh_foot, encoders.
 //
@@ -91,6 +96,7 @@ struct BoxPlacement {
   std::optional<double> z;          // m, centre height (level box); none: resting on the ground
   double yaw = 0;                   // rad about the ground normal (or world z)
   std::optional<double> appears_at; // s; none: present from the start
+  bool relative_to_robot = false;   // events: x, y, yaw in the robot's heading frame at appears_at
   int line = 0;                     // where it was defined
 };
 
@@ -196,6 +202,11 @@ void reseed(Scenario& scenario, std::uint64_t seed);
 // The World of a scenario: the ground of world.kind with friction, world.boxes, and one timed
 // box per obstacle_appears event. Deterministic.
 World build_world(const Scenario& scenario);
+
+// The world box of placement `b` in `world` (its ground), with b.x, b.y, b.yaw taken in the
+// heading frame of a robot at (base_x, base_y, base_yaw) when b.relative_to_robot, in the world
+// otherwise. What build_world does for every box and the runner at a relative event's time.
+Box place_box(const World& world, const BoxPlacement& b, double base_x, double base_y, double base_yaw);
 
 // Legs and sensors the format accepts.
 const std::vector<std::string>& scenario_legs();
