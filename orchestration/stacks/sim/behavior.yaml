@@ -8,3 +8,7 @@
 # S_STIM 1, still short of it.
 cruise_speed: 0.29
 max_turning_rate: 0.2
+# Arrived when the pose estimate is within 0.15 m of the goal (the core's default is 0.25, the goal's
+# tolerance 0.35): stopping at 0.25 left 0.1 m for the localization's error, and seeds 301-303
+# stood 0.31-0.48 m from the goal with estimates 0.06-0.24 m off (2026-12-21).
+arrival_tolerance: 0.15

@@ -2,6 +2,7 @@
 // reaching the plant at their time, sensor dropouts, the unfused ToF frames, determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -140,6 +141,36 @@ TEST(Runner, AnObstacleAppearingInsideTheRobotIsAWarningNamingTheContactsItOverl
   EXPECT_NE(overlaps.find("lf_foot"), std::string::npos) << overlaps;  // every paw stands on its place
   EXPECT_NE(overlaps.find("rh_foot"), std::string::npos) << overlaps;
   EXPECT_NE(a.event.text.find("overlapping the robot's " + overlaps), std::string::npos) << a.event.text;
+}
+
+// #22 item 7: a box appearing through the torso (0.3 m tall, the belly 0.28 m up), on flat and on
+// rough ground, rises under the body over its quarter second and lifts the robot onto it; the
+// plant stays stable and the base no faster than the rise (0.3 m in 0.25 s: 1.2 m/s).
+TEST(Runner, ABoxAppearingThroughTheBodyLiftsTheRobotAtBoundedSpeed) {
+  for (const char* world : {"{kind: flat}", "{kind: rough, amplitude: 0.03, size: 4, flat_radius: 0}"}) {
+    SCOPED_TRACE(world);
+    Runner run(robot_description(),
+               parse_scenario(std::string("seed: 5\nduration: 1.5\nworld: ") + world +
+                                  "\nevents:\n  - {at: 0.5, kind: obstacle_appears, box: {name: block, size: [0.3, 0.3, 0.3]},"
+                                  " pose: {x: 0, y: 0}, relative_to: robot}\n",
+                              "runner_test.yaml"));
+    double fastest = 0, highest = 0;
+    bool warned = false;
+    while (!run.finished()) {
+      run.step();
+      for (const auto& e : run.measurements().events) warned = warned || e.warning;
+      highest = std::max(highest, run.truth().base.position.z());
+      fastest = std::max(fastest, run.truth().base.linear_velocity.norm());
+    }
+    EXPECT_FALSE(run.diverged());
+    EXPECT_TRUE(warned);
+    EXPECT_LT(fastest, 1.5);
+    // Lifted onto it, not pushed through or thrown: the belly bumpers (0.15 m under the base
+    // origin) come to rest on its top.
+    const Box& block = run.world().boxes.back();
+    EXPECT_GT(highest, block.pose.translation().z() + block.size.z() / 2 + 0.10);
+    EXPECT_LT(highest, block.pose.translation().z() + block.size.z() / 2 + 0.30);
+  }
 }
 
 TEST(Runner, SensorDropoutsBlankTheirSensorOverTheirWindow) {
