@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "felis/sim/contact_model.h"
@@ -10,6 +11,18 @@
 
 namespace felis::sim {
 namespace {
+
+// Flat ground with one 300 x 200 x 40 mm cuboid centred at `center`.
+World flat_world_with_cuboid(const Eigen::Vector3d& center, std::optional<double> appears_at = std::nullopt) {
+  World w = flat_world();
+  Box b;
+  b.name = "cuboid";
+  b.pose.translation() = center;
+  b.size = Eigen::Vector3d(0.3, 0.2, 0.04);
+  b.appears_at = appears_at;
+  w.boxes.push_back(b);
+  return w;
+}
 
 TEST(ContactGeometry, SphereOnFlatGroundPenetratesByItsOverlap) {
   const ContactScene scene(flat_world());
@@ -80,14 +93,7 @@ TEST(ContactGeometry, SphereOnHeightFieldUsesTheLocalSurface) {
 }
 
 TEST(ContactGeometry, BoxesCountFromTheirAppearanceOnRisingOutOfTheGroundOverAQuarterSecond) {
-  World w = flat_world();
-  Box b;
-  b.name = "sudden";
-  b.pose.translation() = Eigen::Vector3d(1, 0, 0.02);
-  b.size = Eigen::Vector3d(0.3, 0.2, 0.04);
-  b.appears_at = 2.0;
-  w.boxes.push_back(b);
-  const ContactScene scene(w);
+  const ContactScene scene(flat_world_with_cuboid(Eigen::Vector3d(1, 0, 0.02), 2.0));
   std::vector<ContactHit> hits;
   const Eigen::Vector3d on_top(1.05, 0.02, 0.055);  // 5 mm into the top face
   scene.query(on_top, 0.02, 1.9, hits);
@@ -118,13 +124,7 @@ TEST(ContactGeometry, BoxesCountFromTheirAppearanceOnRisingOutOfTheGroundOverAQu
 }
 
 TEST(ContactGeometry, AMovedBoxTouchesAtItsNewPoseOnly) {
-  World w = flat_world();
-  Box b;
-  b.name = "ahead";
-  b.pose.translation() = Eigen::Vector3d(0, 0, 0.02);
-  b.size = Eigen::Vector3d(0.3, 0.2, 0.04);
-  w.boxes.push_back(b);
-  ContactScene scene(w);
+  ContactScene scene(flat_world_with_cuboid(Eigen::Vector3d(0, 0, 0.02)));
   Eigen::Isometry3d moved = Eigen::Translation3d(2, 1, 0.02) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
   scene.move_box(0, moved);
   std::vector<ContactHit> hits;
