@@ -123,9 +123,8 @@ struct NavigationDriver::Impl {
     path.reserve(r.waypoints.size() + 2);
     path.push_back(from);
     for (const auto& w : r.waypoints) path.emplace_back(w.head<2>());
-    if ((path.back() - goal).norm() > 1e-6) path.push_back(goal);  // the path ends at the goal itself
-    report.path = path;
-    behavior::set_path(follower, path, goal_tolerance);
+    behavior::set_path(follower, path, goal_tolerance, goal);  // the path ends at the goal itself
+    report.path = follower.path;
   }
 
   // The obstacle's axis-aligned footprint into the map, the costs around it, a new plan. The box

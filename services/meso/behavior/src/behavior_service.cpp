@@ -150,7 +150,10 @@ class BehaviorService : public node::Node {
     if (!std::isfinite(m.position_tolerance()) || m.position_tolerance() < 0) {
       throw std::invalid_argument("goal position_tolerance " + std::to_string(m.position_tolerance()));
     }
+    const Eigen::Vector2d at(m.target().position().x(), m.target().position().y());
+    if (!at.allFinite()) throw std::invalid_argument("goal position not finite");
     goal_tolerance_ = m.position_tolerance();
+    goal_ = at;
     goal_seq_ = m.header().seq();
   }
 
@@ -176,8 +179,9 @@ class BehaviorService : public node::Node {
       if (!w.allFinite()) throw std::invalid_argument("path waypoint not finite");
       waypoints.push_back(w);
     }
-    const double tolerance = goal_seq_ && *goal_seq_ == m.goal_seq() ? goal_tolerance_ : 0.0;
-    set_path(state_, waypoints, tolerance);
+    // The path of the goal we have: ends at the goal itself, as in the in-process episode.
+    const bool ours = goal_seq_ && *goal_seq_ == m.goal_seq();
+    set_path(state_, waypoints, ours ? goal_tolerance_ : 0.0, ours ? std::optional<Eigen::Vector2d>(goal_) : std::nullopt);
     log().info("path {} ({}): {} waypoints, cost {:.2f}", state_.paths, m.replanned() ? "replanned" : "new",
                waypoints.size(), m.cost());
   }
@@ -238,6 +242,7 @@ class BehaviorService : public node::Node {
   FollowStatus last_status_ = FollowStatus::kNoPath;
   std::string frame_ = "map";
   double goal_tolerance_ = 0;
+  Eigen::Vector2d goal_ = Eigen::Vector2d::Zero();  // map frame, of goal_seq_
   std::optional<std::uint64_t> goal_seq_;
   v1::WalkingProvision msg_;
   node::TimerId timer_{}, health_timer_{};

@@ -65,10 +65,12 @@ std::string_view to_string(FollowStatus s) {
   return "unknown";
 }
 
-void set_path(PathFollowerState& s, const std::vector<Eigen::Vector2d>& waypoints, double goal_tolerance) {
+void set_path(PathFollowerState& s, const std::vector<Eigen::Vector2d>& waypoints, double goal_tolerance,
+              const std::optional<Eigen::Vector2d>& goal) {
   s.path = waypoints;
-  s.arc.assign(waypoints.size(), 0.0);
-  for (std::size_t i = 1; i < waypoints.size(); ++i) s.arc[i] = s.arc[i - 1] + (waypoints[i] - waypoints[i - 1]).norm();
+  if (goal && !waypoints.empty() && (waypoints.back() - *goal).norm() > 1e-6) s.path.push_back(*goal);
+  s.arc.assign(s.path.size(), 0.0);
+  for (std::size_t i = 1; i < s.path.size(); ++i) s.arc[i] = s.arc[i - 1] + (s.path[i] - s.path[i - 1]).norm();
   s.goal_tolerance = std::max(goal_tolerance, 0.0);
   s.segment = 0;
   s.arrived = false;

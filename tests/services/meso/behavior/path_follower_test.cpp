@@ -117,6 +117,28 @@ TEST(PathFollower, StandsOnArrivalAndResumesWhenTheEstimateLeavesTheGoalToleranc
   EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.45, 0, 0, 2.0)).status, FollowStatus::kFollowing);
 }
 
+// A planner's path that ends 0.25 m short of the goal (its vertex blocked by an obstacle report,
+// seeds 317 and 318 of the main job) is walked on to the goal: the robot at the path's end is not
+// yet arrived; without the goal it is.
+TEST(PathFollower, APathEndingShortOfTheGoalIsExtendedToTheGoalItself) {
+  PathFollowerParams p;
+  p.arrival_tolerance = 0.15;
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(2.75, 0)}, 0.35, V(3.0, 0));
+  ASSERT_EQ(s.path.size(), 3u);
+  EXPECT_NEAR(s.arc.back(), 3.0, 1e-12);
+  const auto short_of_it = step_path_follower(p, s, at(2.75, 0, 0));
+  EXPECT_EQ(short_of_it.status, FollowStatus::kFollowing);
+  EXPECT_NEAR(short_of_it.distance_to_go, 0.25, 1e-9);
+  EXPECT_EQ(step_path_follower(p, s, at(2.9, 0, 0, 1.0)).status, FollowStatus::kArrived);
+  PathFollowerState without;
+  set_path(without, {V(0, 0), V(2.75, 0)}, 0.35);
+  EXPECT_EQ(step_path_follower(p, without, at(2.75, 0, 0)).status, FollowStatus::kArrived);
+  PathFollowerState at_goal;  // a path that ends at the goal is left as it is
+  set_path(at_goal, {V(0, 0), V(3.0, 0)}, 0.35, V(3.0, 0));
+  EXPECT_EQ(at_goal.path.size(), 2u);
+}
+
 TEST(PathFollower, StandsWhenOffThePathOrThePoseIsStale) {
   const PathFollowerParams p;
   PathFollowerState s;

@@ -6,13 +6,14 @@
 //
 //   const PathFollowerParams params;            // validate(params) at the boundary
 //   PathFollowerState state;
-//   set_path(state, waypoints, goal_tolerance);  // on every (re)plan
+//   set_path(state, waypoints, goal_tolerance, goal);  // on every (re)plan
 //   PathFollowerInputs in{.time = t, .pose = {x, y, yaw}, .pose_time = t_pose};
 //   const PathFollowerOutputs out = step_path_follower(params, state, in);
 //   // out.provision.sagittal_speed, .turning_rate, .speed_stimulus; out.status
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -86,7 +87,11 @@ struct PathFollowerState {
 };
 
 // A new path (start first); an empty one (no solution) stands the robot. Progress restarts.
-void set_path(PathFollowerState& state, const std::vector<Eigen::Vector2d>& waypoints, double goal_tolerance = 0);
+// With `goal`, a path that ends elsewhere (a planner's path ends at the graph vertex nearest the
+// goal, or short of it when an obstacle report blocks that vertex) is extended to end at the goal
+// itself, so that arrival is judged against the goal.
+void set_path(PathFollowerState& state, const std::vector<Eigen::Vector2d>& waypoints, double goal_tolerance = 0,
+              const std::optional<Eigen::Vector2d>& goal = std::nullopt);
 void clear_path(PathFollowerState& state);
 
 PathFollowerOutputs step_path_follower(const PathFollowerParams& params, PathFollowerState& state,
