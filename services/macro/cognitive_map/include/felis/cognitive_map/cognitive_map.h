@@ -53,7 +53,7 @@ struct Embodiment {
   double obstacle_weight = 4.0;  // peak s_unp per metre at an obstacle's edge
   double obstacle_influence = 0.3;  // m, sigma of the s_unp Gaussian outside the footprint
   double obstacle_margin = 0.2;  // m added to an obstacle's half-size: the body's half-width
-  double wall_weight = 4.0;      // peak cost per metre at a wall node (0: walls only block)
+  double wall_weight = 0.0;      // peak cost per metre at a wall node (0, the default: walls only block)
   double wall_influence = 0.25;  // m, sigma of that cost's Gaussian around each wall node
   double prior_successes = 4.0;  // Beta prior weight of the geometric success estimate
   // Validates; throws std::invalid_argument naming the field.
