@@ -52,7 +52,15 @@ odometry:
   rolling_contact: true
   slip_velocity: 0.05      # m/s from the inertial prediction (0: no rejection)
   inertial_bridge_time: 0.1  # s
-  heading_time_constant: 1.0  # s
+  heading_time_constant: 1.0  # s, until the gyro is calibrated
+  # Standing still (four legs in stance, joints and gyro slow) the gyro reads its bias; after 1 s
+  # of it the heading follows the corrected gyro, pulled to the AHRS over 300 s only (the
+  # behaviour stands 2 s at the start for it).
+  still_angular_rate: 0.05     # rad/s
+  still_joint_velocity: 0.05   # rad/s
+  gyro_calibration_time: 1.0   # s
+  gyro_bias_time_constant: 60.0  # s
+  calibrated_heading_time_constant: 300.0  # s
   max_dt: 0.1              # s
   longitudinal_variance_per_metre: 4.0e-4  # m^2 per m
   lateral_variance_per_metre: 4.0e-4       # m^2 per m

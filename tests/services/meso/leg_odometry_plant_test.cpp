@@ -57,6 +57,7 @@ struct Walk {
   double turn_period = 40;      // s
   bool rough = false;           // the main job's ground (simulation/scenarios/default.yaml)
   bool turn_antisymmetric = false;  // the locomotion core's turn (the stacks set it)
+  double stand_seconds = 0;     // s standing in the posture before the walk (the stack's start)
 };
 
 struct Figures {
@@ -75,6 +76,7 @@ struct Figures {
   std::uint64_t rejected = 0;
   std::uint64_t inertial_ticks = 0;  // carried by the accelerometer alone
   double mean_forward_velocity = 0;  // m/s, the twist's base x averaged over the run
+  double still_time = 0;             // s the odometry saw the robot standing still
 
   double path_error() const { return std::abs(odom_path - true_path) / true_path; }
   double net_error() const { return std::abs(odom_net - true_net) / true_net; }
@@ -147,6 +149,11 @@ Figures walk(std::uint64_t seed, double seconds, const Walk& how = {}, const Leg
       walked_odom = odom;
     }
     if (run.finished() || run.fallen()) break;
+    if (run.time() < how.stand_seconds) {
+      run.set_commands(commands);
+      run.step();
+      continue;
+    }
     const double speed = how.speed_stimulus < 0 ? provision.speed_stimulus_at(run.time()) : how.speed_stimulus;
     const double turning_rate = how.turn_amplitude * std::sin(2 * M_PI * run.time() / how.turn_period);
     driver.command(m, speed, provision.direction, commands, turning_rate);
@@ -160,6 +167,7 @@ Figures walk(std::uint64_t seed, double seconds, const Walk& how = {}, const Leg
   f.time = run.time();
   f.mean_forward_velocity /= static_cast<double>(ticks);
   f.fell = run.fallen();
+  f.still_time = st.still_time;
   f.true_net = truth.norm();
   f.odom_net = odom.norm();
   f.final_error = (odom - truth).norm();
@@ -172,12 +180,12 @@ void print(std::uint64_t seed, const Figures& f) {
       "seed %llu: %.1f s, truth path %.3f m net %.3f m, odometry path %.3f m net %.3f m; path error %.2f %%, "
       "net error %.2f %%, final error %.3f m (%.2f %% of the distance), max error %.3f m, final yaw error %.2f deg, "
       "mean twist x %.3f m/s (truth net speed %.3f m/s); walked (2 s samples) truth %.3f m, odometry %.3f m "
-      "(%+.2f %%), final error %.2f %% of it; unsupported ticks %llu (inertial %llu), rejected leg-ticks %llu%s\n",
+      "(%+.2f %%), final error %.2f %% of it; unsupported ticks %llu (inertial %llu), rejected leg-ticks %llu; still %.2f s%s\n",
       static_cast<unsigned long long>(seed), f.time, f.true_path, f.true_net, f.odom_path, f.odom_net,
       100 * f.path_error(), 100 * f.net_error(), f.final_error, 100 * f.final_error_ratio(), f.max_error,
       f.final_yaw_error * 180 / M_PI, f.mean_forward_velocity, f.true_net / f.time, f.true_walked, f.odom_walked,
       100 * f.walked_error(), 100 * f.final_error_per_walked(), static_cast<unsigned long long>(f.unsupported_ticks),
-      static_cast<unsigned long long>(f.inertial_ticks), static_cast<unsigned long long>(f.rejected),
+      static_cast<unsigned long long>(f.inertial_ticks), static_cast<unsigned long long>(f.rejected), f.still_time,
       f.fell ? ", FELL" : "");
 }
 
@@ -219,4 +227,29 @@ TEST(LegOdometryPlant, SlowTurningWalkOnRoughGroundWithinThreePercentOfGroundTru
   EXPECT_LT(std::abs(f.walked_error()), 0.03);
   EXPECT_LT(f.final_error_per_walked(), 0.035);
   EXPECT_LT(std::abs(f.final_yaw_error), 3 * M_PI / 180);
+}
+
+// The stack's start (issue #19): the behaviour stands for 2 s before the first step, the odometry
+// learns the gyro's bias meanwhile (1.77 s still: the first 0.23 s the plant settles) and then
+// follows the corrected gyro rather than the AHRS's wandering heading. The same minute of rough
+// ground as above. Seeds 402-404 chose the 2 s; judged on 405-407, final yaw error -0.10 / -0.07 /
+// 1.04 deg, final error 0.065 / 0.070 / 0.071 m (1.2-1.3 % of 5.4 m walked); with the AHRS
+// heading instead (gyro_calibration_time infinite) 0.15 / -0.23 / -2.16 deg, 0.091 / 0.103 /
+// 0.098 m.
+TEST(LegOdometryPlant, AStandingStartCalibratesTheGyroAndTheHeadingHoldsWithinADegreeAndAHalfOverAMinute) {
+  Walk how;
+  how.speed_stimulus = 1;
+  how.turn_amplitude = 0.2;
+  how.turn_period = 40;
+  how.rough = true;
+  how.turn_antisymmetric = true;
+  how.stand_seconds = 2.0;
+  for (const std::uint64_t seed : {405u, 406u, 407u}) {
+    const Figures f = walk(seed, 62, how);
+    print(seed, f);
+    ASSERT_FALSE(f.fell);
+    EXPECT_GT(f.still_time, 1.5) << "seed " << seed;
+    EXPECT_LT(std::abs(f.final_yaw_error), 1.5 * M_PI / 180) << "seed " << seed;
+    EXPECT_LT(f.final_error_per_walked(), 0.02) << "seed " << seed;
+  }
 }

@@ -365,6 +365,79 @@ TEST(LegOdometry, HeadingFollowsTheGyroAndIsPulledContinuouslyTowardsTheImuYaw) 
   EXPECT_NEAR(st.yaw, 0.7, 0.2 * std::exp(-6.0 / LegOdometryParams{}.heading_time_constant) + 1e-3);
 }
 
+TEST(LegOdometry, StandingStillCalibratesTheGyroBiasAndHoldsTheYawAgainstTheAhrs) {
+  const LegOdometry odo = make_leg_odometry(robot_description(), {});
+  LegOdometryState st = make_leg_odometry_state(odo);
+  Tick tick;
+  tick.q = stand();
+  tick.qd.assign(tick.q.size(), 0.0);
+  const Eigen::Vector3d bias(0.004, -0.006, 0.008);  // rad/s, imu axes = base axes here
+  const double ahrs_error = 0.05;                    // rad, the AHRS's heading wanders off
+  level_inputs(tick, 0.0);
+  tick.in.imu_angular_velocity = bias;
+  step_leg_odometry(odo, st, tick.in);
+  // 1.5 s standing: the yaw holds while the AHRS drifts; the bias is learnt.
+  int k = 1;
+  for (; k <= 300; ++k) {
+    level_inputs(tick, k * kDt);
+    tick.in.imu_angular_velocity = bias;
+    tick.in.imu_orientation = Eigen::AngleAxisd(ahrs_error * k / 300.0, Eigen::Vector3d::UnitZ());
+    const OdometryEstimate& e = step_leg_odometry(odo, st, tick.in);
+    EXPECT_TRUE(e.still);
+    EXPECT_EQ(st.yaw, 0.0);
+  }
+  EXPECT_NEAR(st.estimate.still_time, 1.5, 1e-9);
+  EXPECT_LT((st.estimate.gyro_bias - bias).norm(), 1e-12);
+  EXPECT_LT(st.estimate.angular_velocity.norm(), 1e-12);
+  // Turning at 0.3 rad/s for 2 s with one foot lifted: the corrected gyro carries the heading,
+  // the AHRS (0.05 rad off) pulls over the calibrated 300 s only.
+  for (int i = 1; i <= 400; ++i, ++k) {
+    level_inputs(tick, k * kDt);
+    tick.in.foot_force[0] = 0;
+    tick.in.imu_angular_velocity = bias + Eigen::Vector3d(0, 0, 0.3);
+    tick.in.imu_orientation = Eigen::AngleAxisd(ahrs_error + 0.3 * i * kDt, Eigen::Vector3d::UnitZ());
+    EXPECT_FALSE(step_leg_odometry(odo, st, tick.in).still);
+  }
+  EXPECT_NEAR(st.yaw, 0.6, ahrs_error * 2.0 / 300 + 1e-6);
+  EXPECT_GT(st.yaw, 0.6);
+  // Without the calibration (gyro_calibration_time never reached) the AHRS wins within seconds.
+  LegOdometryParams uncalibrated;
+  uncalibrated.gyro_calibration_time = INFINITY;
+  const LegOdometry odo2 = make_leg_odometry(robot_description(), uncalibrated);
+  LegOdometryState st2 = make_leg_odometry_state(odo2);
+  for (k = 0; k <= 700; ++k) {
+    level_inputs(tick, k * kDt);
+    const double turn = k > 300 ? 0.3 * (k - 300) * kDt : 0.0;
+    tick.in.foot_force[0] = k > 300 ? 0 : 20;
+    tick.in.imu_angular_velocity = bias + Eigen::Vector3d(0, 0, k > 300 ? 0.3 : 0.0);
+    tick.in.imu_orientation = Eigen::AngleAxisd(ahrs_error * std::min(k, 300) / 300.0 + turn, Eigen::Vector3d::UnitZ());
+    step_leg_odometry(odo2, st2, tick.in);
+  }
+  EXPECT_NEAR(st2.yaw, 0.6 + ahrs_error, 0.01);
+}
+
+TEST(LegOdometry, AMovingJointOrAFastGyroOrALiftedFootIsNotStandingStill) {
+  const LegOdometry odo = make_leg_odometry(robot_description(), {});
+  const auto still_after = [&](auto&& change) {
+    LegOdometryState st = make_leg_odometry_state(odo);
+    Tick tick;
+    tick.q = stand();
+    tick.qd.assign(tick.q.size(), 0.0);
+    level_inputs(tick, 0.0);
+    step_leg_odometry(odo, st, tick.in);
+    level_inputs(tick, kDt);
+    change(tick);
+    tick.in.joint_velocities = tick.qd;
+    return step_leg_odometry(odo, st, tick.in).still;
+  };
+  EXPECT_TRUE(still_after([](Tick&) {}));
+  EXPECT_FALSE(still_after([](Tick& t) { t.qd[3] = 0.06; }));
+  EXPECT_FALSE(still_after([](Tick& t) { t.in.imu_angular_velocity = Eigen::Vector3d(0, 0, 0.06); }));
+  EXPECT_FALSE(still_after([](Tick& t) { t.in.foot_force[2] = 5; }));
+  EXPECT_FALSE(still_after([](Tick& t) { t.qd.clear(); }));
+  EXPECT_FALSE(still_after([](Tick& t) { t.in.imu_valid = false; }));
+}
+
 TEST(LegOdometry, RollAndPitchComeAbsoluteFromTheImuThroughItsMount) {
   const LegOdometry odo = make_leg_odometry(robot_description(), {});
   LegOdometryState st = make_leg_odometry_state(odo);
@@ -399,12 +472,19 @@ TEST(LegOdometry, BadParamsAreRefusedNamingTheField) {
   refused([](LegOdometryParams& p) { p.inertial_bridge_time = -0.1; }, "inertial_bridge_time");
   refused([](LegOdometryParams& p) { p.heading_time_constant = -0.1; }, "heading_time_constant");
   refused([](LegOdometryParams& p) { p.max_dt = INFINITY; }, "max_dt");
+  refused([](LegOdometryParams& p) { p.still_angular_rate = -0.01; }, "still_angular_rate");
+  refused([](LegOdometryParams& p) { p.still_joint_velocity = NAN; }, "still_joint_velocity");
+  refused([](LegOdometryParams& p) { p.gyro_calibration_time = -1; }, "gyro_calibration_time");
+  refused([](LegOdometryParams& p) { p.gyro_bias_time_constant = 0; }, "gyro_bias_time_constant");
+  refused([](LegOdometryParams& p) { p.calibrated_heading_time_constant = NAN; }, "calibrated_heading_time_constant");
   refused([](LegOdometryParams& p) { p.lateral_variance_per_metre = -1e-3; }, "lateral_variance_per_metre");
   refused([](LegOdometryParams& p) { p.tilt_variance = NAN; }, "tilt_variance");
   refused([](LegOdometryParams& p) { p.unsupported_variance_rate = -1; }, "unsupported_variance_rate");
   LegOdometryParams limits;
   limits.heading_time_constant = INFINITY;  // gyro only
   limits.slip_velocity = INFINITY;          // no slip rejection
+  limits.gyro_calibration_time = INFINITY;  // never trust the bias
+  limits.calibrated_heading_time_constant = INFINITY;
   EXPECT_NO_THROW(limits.validate());
 }
 

@@ -21,6 +21,8 @@ void declare_path_follower_params(node::ParamSchema& s) {
   s.add_double("pose_timeout", d.pose_timeout, Range::positive(), "s", "No pose for longer: stand");
   s.add_double("arrival_tolerance", d.arrival_tolerance, Range::positive(), "m",
                "Distance to the path's end that counts as arrived (the goal's tolerance if smaller)");
+  s.add_double("start_delay", d.start_delay, Range::at_least(0), "s",
+               "Standing from the first step before walking (the pose estimate calibrates its gyro)");
   std::vector<double> stim, speed, turn;
   for (const auto& r : d.references) {
     stim.push_back(r.speed_stimulus);
@@ -43,6 +45,7 @@ PathFollowerParams path_follower_params_from(const node::Params& p, const std::s
   f.max_cross_track = p.get_double("max_cross_track");
   f.pose_timeout = p.get_double("pose_timeout");
   f.arrival_tolerance = p.get_double("arrival_tolerance");
+  f.start_delay = p.get_double("start_delay");
   const auto& stim = p.get_double_list("references.speed_stimulus");
   const auto& speed = p.get_double_list("references.sagittal_speed");
   const auto& turn = p.get_double_list("references.max_turning_rate");

@@ -47,6 +47,9 @@ void validate(const PathFollowerParams& p) {
   positive(p.max_cross_track, "max_cross_track");
   positive(p.pose_timeout, "pose_timeout");
   positive(p.arrival_tolerance, "arrival_tolerance");
+  if (!(std::isfinite(p.start_delay) && p.start_delay >= 0)) {
+    throw std::invalid_argument("path follower: start_delay: " + std::to_string(p.start_delay) + " (expected >= 0)");
+  }
   if (p.min_speed > p.cruise_speed) {
     throw std::invalid_argument("path follower: min_speed " + std::to_string(p.min_speed) + " above cruise_speed " +
                                 std::to_string(p.cruise_speed));
@@ -56,6 +59,7 @@ void validate(const PathFollowerParams& p) {
 
 std::string_view to_string(FollowStatus s) {
   switch (s) {
+    case FollowStatus::kStarting: return "starting";
     case FollowStatus::kNoPath: return "no_path";
     case FollowStatus::kFollowing: return "following";
     case FollowStatus::kArrived: return "arrived";
@@ -82,6 +86,11 @@ void clear_path(PathFollowerState& s) { set_path(s, {}); }
 PathFollowerOutputs step_path_follower(const PathFollowerParams& p, PathFollowerState& s,
                                        const PathFollowerInputs& in) {
   PathFollowerOutputs out;
+  if (!s.start_time) s.start_time = in.time;
+  if (in.time - *s.start_time < p.start_delay) {
+    out.status = FollowStatus::kStarting;
+    return out;
+  }
   if (s.path.empty()) return out;
   if (in.pose_time < 0 || in.time - in.pose_time > p.pose_timeout) {
     out.status = FollowStatus::kPoseStale;

@@ -97,6 +97,14 @@ void LegOdometryParams::validate() const {
   require(!std::isnan(heading_time_constant) && heading_time_constant >= 0, "heading_time_constant",
           "must be >= 0 (infinity: gyro only)", heading_time_constant);
   require(std::isfinite(max_dt) && max_dt > 0, "max_dt", "must be finite and > 0", max_dt);
+  non_negative(still_angular_rate, "still_angular_rate");
+  non_negative(still_joint_velocity, "still_joint_velocity");
+  require(!std::isnan(gyro_calibration_time) && gyro_calibration_time >= 0, "gyro_calibration_time",
+          "must be >= 0 (infinity: never trust the bias)", gyro_calibration_time);
+  require(std::isfinite(gyro_bias_time_constant) && gyro_bias_time_constant > 0, "gyro_bias_time_constant",
+          "must be finite and > 0", gyro_bias_time_constant);
+  require(!std::isnan(calibrated_heading_time_constant) && calibrated_heading_time_constant >= 0,
+          "calibrated_heading_time_constant", "must be >= 0 (infinity: gyro only)", calibrated_heading_time_constant);
   non_negative(longitudinal_variance_per_metre, "longitudinal_variance_per_metre");
   non_negative(lateral_variance_per_metre, "lateral_variance_per_metre");
   non_negative(vertical_variance_per_metre, "vertical_variance_per_metre");
@@ -176,6 +184,8 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     ahrs_yaw = std::atan2(r(1, 0), r(0, 0));
     omega = odometry.imu_in_base * in.imu_angular_velocity;
   }
+  const Eigen::Vector3d gyro = omega;
+  omega -= state.gyro_bias;
 
   OdometryEstimate& e = state.estimate;
   e.stamp = in.stamp;
@@ -190,6 +200,11 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     const auto& c = odometry.legs[l];
     foot[l] = state.poses[c.link] * robot.contacts()[c.contact].center;
   }
+  // Stillness needs the joints' velocities (the servos report them); without, no calibration.
+  e.still = in.imu_valid && !in.joint_velocities.empty() && std::all_of(e.stance.begin(), e.stance.end(), [](bool b) { return b; }) &&
+            gyro.norm() <= p.still_angular_rate &&
+            std::all_of(in.joint_velocities.begin(), in.joint_velocities.end(),
+                        [&](double v) { return std::abs(v) <= p.still_joint_velocity; });
 
   if (!state.initialized && !in.imu_valid) {
     // odom is defined by the first tick with an orientation: nothing to report until then.
@@ -210,6 +225,8 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     state.covariance.setZero();
     state.covariance(3, 3) = state.covariance(4, 4) = p.tilt_variance;
     state.distance = state.turned = 0;
+    state.gyro_bias.setZero();
+    state.still_time = 0;
     state.velocity.setZero();
     state.velocity_valid = false;
     state.inertial_time = 0;
@@ -219,13 +236,20 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     const bool integrate = dt > 0 && dt <= p.max_dt;
     const Eigen::Matrix3d r_prev = rpy_matrix(state.roll, state.pitch, state.yaw);
     double yaw = state.yaw;
-    if (in.imu_valid) {
+    if (e.still && integrate) {
+      // At rest the gyro reads its bias; the yaw cannot change.
+      state.still_time += dt;
+      state.gyro_bias += (gyro - state.gyro_bias) * (dt / std::min(state.still_time, p.gyro_bias_time_constant));
+      omega = gyro - state.gyro_bias;
+    } else if (in.imu_valid) {
       const double ahrs = wrap(ahrs_yaw - state.ahrs_yaw0);
-      const bool gyro_only = std::isinf(p.heading_time_constant);
+      const double tau = state.still_time >= p.gyro_calibration_time ? p.calibrated_heading_time_constant
+                                                                     : p.heading_time_constant;
+      const bool gyro_only = std::isinf(tau);
       if (integrate) {
         const double rate = (omega.y() * std::sin(roll) + omega.z() * std::cos(roll)) / std::max(std::cos(pitch), 1e-3);
         const double predicted = yaw + rate * dt;
-        const double gain = gyro_only ? 0.0 : dt / (p.heading_time_constant + dt);
+        const double gain = gyro_only ? 0.0 : dt / (tau + dt);
         yaw = predicted + gain * wrap(ahrs - predicted);
       } else if (!gyro_only) {
         yaw = ahrs;  // the gyro's integral over the gap is unknown: the AHRS says where we are
@@ -362,6 +386,8 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
       Eigen::Vector3d::Constant(p.angular_velocity_variance);
   e.distance = state.distance;
   e.turned = state.turned;
+  e.still_time = state.still_time;
+  e.gyro_bias = state.gyro_bias;
   return e;
 }
 

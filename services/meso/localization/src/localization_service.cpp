@@ -210,6 +210,16 @@ class LocalizationService : public node::Node {
                  "Longest the accelerometer alone carries the estimate when no stance leg agrees");
     s.add_double("odometry.heading_time_constant", o.heading_time_constant, Range::closed(0, 1e9), "s",
                  "Complementary filter: gyro over shorter times, AHRS yaw over longer (0: AHRS only, 1e9: gyro only)");
+    s.add_double("odometry.still_angular_rate", o.still_angular_rate, Range::closed(0, 10), "rad/s",
+                 "Standing still (the gyro reads its bias): gyro norm at most this, four legs in stance, joints slow");
+    s.add_double("odometry.still_joint_velocity", o.still_joint_velocity, Range::closed(0, 10), "rad/s",
+                 "Standing still: every joint at most this fast");
+    s.add_double("odometry.gyro_calibration_time", o.gyro_calibration_time, Range::closed(0, 1e9), "s",
+                 "Standing still this long calibrates the gyro's bias (1e9: never)");
+    s.add_double("odometry.gyro_bias_time_constant", o.gyro_bias_time_constant, Range::closed(1e-3, 1e9), "s",
+                 "Horizon of the running mean of the gyro while still");
+    s.add_double("odometry.calibrated_heading_time_constant", o.calibrated_heading_time_constant, Range::closed(0, 1e9),
+                 "s", "The heading filter's time constant once the gyro is calibrated (1e9: gyro only)");
     s.add_double("odometry.max_dt", o.max_dt, Range::closed(1e-4, 10), "s",
                  "A larger gap between ticks (or a non-increasing stamp) integrates nothing");
     s.add_double("odometry.longitudinal_variance_per_metre", o.longitudinal_variance_per_metre, Range::closed(0, 1e3),
@@ -276,6 +286,11 @@ class LocalizationService : public node::Node {
     if (o.slip_velocity == 0) o.slip_velocity = std::numeric_limits<double>::infinity();
     o.inertial_bridge_time = p.get_double("odometry.inertial_bridge_time");
     o.heading_time_constant = p.get_double("odometry.heading_time_constant");
+    o.still_angular_rate = p.get_double("odometry.still_angular_rate");
+    o.still_joint_velocity = p.get_double("odometry.still_joint_velocity");
+    o.gyro_calibration_time = p.get_double("odometry.gyro_calibration_time");
+    o.gyro_bias_time_constant = p.get_double("odometry.gyro_bias_time_constant");
+    o.calibrated_heading_time_constant = p.get_double("odometry.calibrated_heading_time_constant");
     o.max_dt = p.get_double("odometry.max_dt");
     o.longitudinal_variance_per_metre = p.get_double("odometry.longitudinal_variance_per_metre");
     o.lateral_variance_per_metre = p.get_double("odometry.lateral_variance_per_metre");

@@ -19,6 +19,13 @@ PathFollowerInputs at(double x, double y, double yaw, double t = 0) {
   return in;
 }
 
+// The defaults without the standing start, for the tests of following itself.
+PathFollowerParams no_start_delay() {
+  PathFollowerParams p;
+  p.start_delay = 0;
+  return p;
+}
+
 TEST(WalkingReferences, StimulusForSpeedInvertsSpeedAtStimulus) {
   const auto refs = default_walking_references();
   for (double s = refs.front().speed_stimulus; s <= refs.back().speed_stimulus; s += 0.1) {
@@ -51,18 +58,38 @@ TEST(PathFollower, RejectsBadParamsByName) {
   p.min_speed = 2 * p.cruise_speed;
   EXPECT_THROW(validate(p), std::invalid_argument);
   EXPECT_NO_THROW(validate(PathFollowerParams{}));
+  p = {};
+  p.start_delay = -1;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+}
+
+TEST(PathFollower, StandsForTheStartDelayFromItsFirstStepThenWalks) {
+  const PathFollowerParams p;  // start_delay 2 s
+  PathFollowerState s;
+  set_path(s, {V(0, 0), V(5, 0)});
+  for (double t = 10.0; t < 12.0 - 1e-9; t += 0.05) {
+    const auto out = step_path_follower(p, s, at(0, 0, 0, t));
+    EXPECT_EQ(out.status, FollowStatus::kStarting) << t;
+    EXPECT_TRUE(out.provision.stand);
+  }
+  const auto out = step_path_follower(p, s, at(0, 0, 0, 12.0));
+  EXPECT_EQ(out.status, FollowStatus::kFollowing);
+  EXPECT_FALSE(out.provision.stand);
+  // A new path does not restart the delay.
+  set_path(s, {V(0, 0), V(0, 5)});
+  EXPECT_EQ(step_path_follower(p, s, at(0, 0, 0, 12.05)).status, FollowStatus::kFollowing);
 }
 
 TEST(PathFollower, StandsWithoutAPath) {
   PathFollowerState s;
-  const auto out = step_path_follower({}, s, at(0, 0, 0));
+  const auto out = step_path_follower(no_start_delay(), s, at(0, 0, 0));
   EXPECT_EQ(out.status, FollowStatus::kNoPath);
   EXPECT_TRUE(out.provision.stand);
   EXPECT_EQ(out.provision.speed_stimulus, 0.0);
 }
 
 TEST(PathFollower, WalksStraightAtCruiseSpeedOnAStraightPath) {
-  const PathFollowerParams p;
+  const PathFollowerParams p = no_start_delay();
   PathFollowerState s;
   set_path(s, {V(0, 0), V(5, 0)});
   const auto out = step_path_follower(p, s, at(0.5, 0, 0));
@@ -75,7 +102,7 @@ TEST(PathFollower, WalksStraightAtCruiseSpeedOnAStraightPath) {
 }
 
 TEST(PathFollower, TurnsTowardsThePathAndSlowsWhenHeadingIsFarOff) {
-  PathFollowerParams p;
+  PathFollowerParams p = no_start_delay();
   p.cruise_speed = 0.2;
   p.min_speed = 0.1;
   p.max_turning_rate = 0.3;
@@ -100,28 +127,28 @@ TEST(PathFollower, TurnsTowardsThePathAndSlowsWhenHeadingIsFarOff) {
 TEST(PathFollower, StandsOnArrivalAndResumesWhenTheEstimateLeavesTheGoalTolerance) {
   PathFollowerState s;
   set_path(s, {V(0, 0), V(2, 0)}, 0.3);
-  EXPECT_EQ(step_path_follower({}, s, at(1.9, 0.05, 0)).status, FollowStatus::kArrived);
-  const auto later = step_path_follower({}, s, at(1.72, 0, 0, 1.0));  // 0.28 m off: within 0.3 m
+  EXPECT_EQ(step_path_follower(no_start_delay(), s, at(1.9, 0.05, 0)).status, FollowStatus::kArrived);
+  const auto later = step_path_follower(no_start_delay(), s, at(1.72, 0, 0, 1.0));  // 0.28 m off: within 0.3 m
   EXPECT_EQ(later.status, FollowStatus::kArrived);
   EXPECT_TRUE(later.provision.stand);
-  const auto corrected = step_path_follower({}, s, at(1.6, 0, 0, 2.0));  // 0.4 m off: walk again
+  const auto corrected = step_path_follower(no_start_delay(), s, at(1.6, 0, 0, 2.0));  // 0.4 m off: walk again
   EXPECT_EQ(corrected.status, FollowStatus::kFollowing);
   EXPECT_FALSE(corrected.provision.stand);
-  EXPECT_EQ(step_path_follower({}, s, at(1.8, 0, 0, 3.0)).status, FollowStatus::kArrived);
+  EXPECT_EQ(step_path_follower(no_start_delay(), s, at(1.8, 0, 0, 3.0)).status, FollowStatus::kArrived);
   set_path(s, {V(1.5, 0), V(3, 0)});  // a new goal: follows again
-  EXPECT_EQ(step_path_follower({}, s, at(1.5, 0, 0, 4.0)).status, FollowStatus::kFollowing);
+  EXPECT_EQ(step_path_follower(no_start_delay(), s, at(1.5, 0, 0, 4.0)).status, FollowStatus::kFollowing);
   PathFollowerState no_goal_tolerance;  // then it resumes beyond twice arrival_tolerance
   set_path(no_goal_tolerance, {V(0, 0), V(2, 0)});
-  EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.8, 0, 0)).status, FollowStatus::kArrived);
-  EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.55, 0, 0, 1.0)).status, FollowStatus::kArrived);
-  EXPECT_EQ(step_path_follower({}, no_goal_tolerance, at(1.45, 0, 0, 2.0)).status, FollowStatus::kFollowing);
+  EXPECT_EQ(step_path_follower(no_start_delay(), no_goal_tolerance, at(1.8, 0, 0)).status, FollowStatus::kArrived);
+  EXPECT_EQ(step_path_follower(no_start_delay(), no_goal_tolerance, at(1.55, 0, 0, 1.0)).status, FollowStatus::kArrived);
+  EXPECT_EQ(step_path_follower(no_start_delay(), no_goal_tolerance, at(1.45, 0, 0, 2.0)).status, FollowStatus::kFollowing);
 }
 
 // A planner's path that ends 0.25 m short of the goal (its vertex blocked by an obstacle report,
 // seeds 317 and 318 of the main job) is walked on to the goal: the robot at the path's end is not
 // yet arrived; without the goal it is.
 TEST(PathFollower, APathEndingShortOfTheGoalIsExtendedToTheGoalItself) {
-  PathFollowerParams p;
+  PathFollowerParams p = no_start_delay();
   p.arrival_tolerance = 0.15;
   PathFollowerState s;
   set_path(s, {V(0, 0), V(2.75, 0)}, 0.35, V(3.0, 0));
@@ -140,7 +167,7 @@ TEST(PathFollower, APathEndingShortOfTheGoalIsExtendedToTheGoalItself) {
 }
 
 TEST(PathFollower, StandsWhenOffThePathOrThePoseIsStale) {
-  const PathFollowerParams p;
+  const PathFollowerParams p = no_start_delay();
   PathFollowerState s;
   set_path(s, {V(0, 0), V(5, 0)});
   const auto off = step_path_follower(p, s, at(2, p.max_cross_track + 0.1, 0));
@@ -159,7 +186,7 @@ TEST(PathFollower, StandsWhenOffThePathOrThePoseIsStale) {
 TEST(PathFollower, ProgressNeverGoesBackOnAPathThatReturnsNearItself) {
   // A hairpin: out along y = 0, back along y = 0.3. Near the outbound leg's start, but with
   // progress on the return leg, the follower keeps following the return leg.
-  PathFollowerParams p;
+  PathFollowerParams p = no_start_delay();
   p.lookahead = 0.6;
   PathFollowerState s;
   set_path(s, {V(0, 0), V(3, 0), V(3, 0.3), V(0, 0.3)});
@@ -174,7 +201,7 @@ TEST(PathFollower, ProgressNeverGoesBackOnAPathThatReturnsNearItself) {
 // A unicycle that turns at 0.12 rad/s at most reaches the end of a path with two 90 deg corners,
 // never more than 0.5 m off it.
 TEST(PathFollower, BringsASlowTurningUnicycleToTheEndOfAnLShapedPath) {
-  PathFollowerParams p;
+  PathFollowerParams p = no_start_delay();
   p.cruise_speed = 0.095;
   p.min_speed = 0.045;  // slows down in the corners
   p.lookahead = 0.6;

@@ -2,7 +2,9 @@
 // planner's path in, a walking provision (Th. 5.2) out. Pure pursuit on the path's polyline: the
 // robot steers towards the point `lookahead` ahead along the path, slows down while its heading
 // is far off, stands when it arrives, when the path is lost (planner without a solution, the
-// robot too far off the path) or when the pose is stale.
+// robot too far off the path) or when the pose is stale. It stands for `start_delay` after its
+// first step before walking: the pose estimate learns the gyro's bias while the robot is still
+// (localization's leg odometry).
 //
 //   const PathFollowerParams params;            // validate(params) at the boundary
 //   PathFollowerState state;
@@ -36,6 +38,9 @@ struct PathFollowerParams {
   double max_cross_track = 1.0;  // m off the path: the path is lost, stand
   double pose_timeout = 0.5;     // s: no pose for longer, stand
   double arrival_tolerance = 0.25;  // m to the last waypoint (the goal's tolerance when smaller)
+  // s standing from the first step: the leg odometry calibrates its gyro meanwhile (1.77 s still
+  // of 2 s on the plant; it needs gyro_calibration_time, 1 s).
+  double start_delay = 2.0;
   WalkingReferences references = default_walking_references();
 };
 
@@ -48,6 +53,7 @@ enum class FollowStatus : std::uint8_t {
   kArrived,    // within arrival tolerance of the path's end: stand
   kOffPath,    // farther than max_cross_track from the path: stand until a new path
   kPoseStale,  // no pose within pose_timeout: stand
+  kStarting,   // within start_delay of the first step: stand
 };
 std::string_view to_string(FollowStatus status);
 
@@ -84,6 +90,7 @@ struct PathFollowerState {
   std::size_t segment = 0;            // progress: the robot's projection lies on this segment or later
   bool arrived = false;
   std::uint64_t paths = 0;            // set_path calls
+  std::optional<double> start_time;   // s, the first step's time
 };
 
 // A new path (start first); an empty one (no solution) stands the robot. Progress restarts.

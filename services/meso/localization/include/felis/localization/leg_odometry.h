@@ -24,6 +24,15 @@
 //    magnetometer indoors), which REP-105 forbids; the gyro alone drifts with its bias without
 //    bound. The filter is continuous, follows the gyro over short times and the AHRS over long
 //    ones; 0 makes it the AHRS's yaw, infinity the gyro's integral.
+//  - Gyro bias: while the robot stands still (all four legs in stance, every joint slower than
+//    `still_joint_velocity`, the gyro below `still_angular_rate`) the body cannot turn, so the gyro
+//    reads its bias (no joint velocities given: never still): the bias is the running mean of the gyro over the still ticks (forgetting
+//    over `gyro_bias_time_constant`, the bias's random walk), it is subtracted from every reading,
+//    and the yaw is held while still. Once the robot has stood still for `gyro_calibration_time`
+//    the heading follows the corrected gyro and is pulled towards the AHRS only over
+//    `calibrated_heading_time_constant`. Why: the sim's AHRS yaw errs by 1.5 deg RMS with a 10 s
+//    correlation (Table A.2's "< 2 deg"), which took the main job's pose 0.2-0.4 m off after
+//    8-10 m; a gyro calibrated for 1 s at rest drifts by well under a degree a minute.
 //  - Foot positions by forward kinematics (felis/robot/kinematics.h) of the joint angles: each
 //    leg's foot contact sphere centre in base_link.
 //  - Stance: a leg whose foot force is at least `stance_force` (or, with `use_touch_switch`, whose
@@ -98,6 +107,12 @@ struct LegOdometryParams {
   double slip_velocity = 0.05;
   double inertial_bridge_time = 0.1;  // s, the longest the accelerometer alone carries the estimate
   double heading_time_constant = 1.0;  // s, gyro over shorter times, AHRS yaw over longer ones
+  // Standing still and the gyro's bias (see above).
+  double still_angular_rate = 0.05;    // rad/s, gyro norm (the turn-on bias is ~0.005 rad/s per axis)
+  double still_joint_velocity = 0.05;  // rad/s, every joint (encoder noise ~0.01 rad/s)
+  double gyro_calibration_time = 1.0;  // s of standing still after which the bias is trusted
+  double gyro_bias_time_constant = 60.0;  // s, the running mean's horizon
+  double calibrated_heading_time_constant = 300.0;  // s, the AHRS pull once calibrated
   double max_dt = 0.1;             // s, a larger gap (or a non-increasing stamp) integrates nothing
   // Covariance growth.
   double longitudinal_variance_per_metre = 4e-4;  // m^2 per m travelled, along base x
@@ -146,6 +161,9 @@ struct OdometryEstimate {
   bool inertial = false;     // the accelerometer alone carried this tick's step (no leg agreed)
   double distance = 0;       // m, path length of the estimate since the first tick
   double turned = 0;         // rad, integral of |yaw rate| since the first tick
+  bool still = false;        // standing still this tick (the gyro reads its bias)
+  double still_time = 0;     // s, stood still since the first tick (the gyro's calibration)
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  // rad/s, base axes, subtracted from the gyro
 };
 
 // The robot-derived part, built once.
@@ -182,6 +200,8 @@ struct LegOdometryState {
   bool velocity_valid = false;                         // a leg or the prediction gave it
   double inertial_time = 0;                            // s, carried by the accelerometer alone so far
   double distance = 0, turned = 0;
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();  // rad/s, base axes
+  double still_time = 0;                                // s
   // Scratch, sized at construction.
   std::vector<double> q;
   std::vector<Eigen::Isometry3d> poses;
