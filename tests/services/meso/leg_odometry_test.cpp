@@ -431,6 +431,15 @@ TEST(LegOdometry, AMovingJointOrAFastGyroOrALiftedFootIsNotStandingStill) {
     return step_leg_odometry(odo, st, tick.in).still;
   };
   EXPECT_TRUE(still_after([](Tick&) {}));
+  // The neck and the LRF tilts move without turning the base.
+  const auto& joints = robot_description().joints();
+  int moved = 0;
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    if (joints[j].name.rfind("neck", 0) != 0 && joints[j].name.find("tilt") == std::string::npos) continue;
+    EXPECT_TRUE(still_after([j](Tick& t) { t.qd[j] = 2.0; })) << joints[j].name;
+    ++moved;
+  }
+  EXPECT_GE(moved, 3);  // neck pitch and yaw, the two LRF tilts
   EXPECT_FALSE(still_after([](Tick& t) { t.qd[3] = 0.06; }));
   EXPECT_FALSE(still_after([](Tick& t) { t.in.imu_angular_velocity = Eigen::Vector3d(0, 0, 0.06); }));
   EXPECT_FALSE(still_after([](Tick& t) { t.in.foot_force[2] = 5; }));

@@ -200,11 +200,13 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
     const auto& c = odometry.legs[l];
     foot[l] = state.poses[c.link] * robot.contacts()[c.contact].center;
   }
-  // Stillness needs the joints' velocities (the servos report them); without, no calibration.
-  e.still = in.imu_valid && !in.joint_velocities.empty() && std::all_of(e.stance.begin(), e.stance.end(), [](bool b) { return b; }) &&
-            gyro.norm() <= p.still_angular_rate &&
-            std::all_of(in.joint_velocities.begin(), in.joint_velocities.end(),
-                        [&](double v) { return std::abs(v) <= p.still_joint_velocity; });
+  // Stillness needs the legs' joint velocities (the servos report them); without, no
+  // calibration. Other joints (the neck, the LRF tilts) move without turning the base.
+  e.still = in.imu_valid && !in.joint_velocities.empty() && gyro.norm() <= p.still_angular_rate;
+  for (std::size_t l = 0; l < kOdometryLegs && e.still; ++l) {
+    e.still = e.stance[l];
+    for (const int j : odometry.legs[l].joints) e.still = e.still && std::abs(in.joint_velocities[j]) <= p.still_joint_velocity;
+  }
 
   if (!state.initialized && !in.imu_valid) {
     // odom is defined by the first tick with an orientation: nothing to report until then.

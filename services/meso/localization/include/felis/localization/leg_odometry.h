@@ -24,9 +24,10 @@
 //    magnetometer indoors), which REP-105 forbids; the gyro alone drifts with its bias without
 //    bound. The filter is continuous, follows the gyro over short times and the AHRS over long
 //    ones; 0 makes it the AHRS's yaw, infinity the gyro's integral.
-//  - Gyro bias: while the robot stands still (all four legs in stance, every joint slower than
+//  - Gyro bias: while the robot stands still (all four legs in stance, every leg joint slower than
 //    `still_joint_velocity`, the gyro below `still_angular_rate`) the body cannot turn, so the gyro
-//    reads its bias (no joint velocities given: never still): the bias is the running mean of the gyro over the still ticks (forgetting
+//    reads its bias (the legs' joints only: the neck and the LRF tilts move without turning the
+//    base; no joint velocities given: never still): the bias is the running mean of the gyro over the still ticks (forgetting
 //    over `gyro_bias_time_constant`, the bias's random walk), it is subtracted from every reading,
 //    and the yaw is held while still. Once the robot has stood still for `gyro_calibration_time`
 //    the heading follows the corrected gyro and is pulled towards the AHRS only over
