@@ -12,3 +12,6 @@ foreach(t hal_rate hal_integration)
 endforeach()
 felis_test(dynamixel_emulator_test SOURCES emulator_test.cpp
   LINK felis_dynamixel_bus felis_dynamixel_emulator_lib TIMEOUT 60)
+# The 200 Hz bus needs the cores the robot PC would give it: beside the other tests (-j2, load ~8)
+# a CI run lost 24 % of the periods to scheduling where alone it loses 4-12 %.
+set_tests_properties(dynamixel_hal_rate_test PROPERTIES RUN_SERIAL TRUE)

@@ -71,9 +71,9 @@ TEST(DynamixelHalRate, SixteenJointsSyncWriteAndSyncReadAt200HzFor30sAt1Mbps) {
               window, sync_reads, sync_writes, static_cast<unsigned long long>(states_in_window), expected, cycles,
               missed, final_stats.at("cycle_p50_us"), final_stats.at("cycle_p99_us"));
   // Tolerances from counting: at 1 Mbit/s the 16 joints' bytes fill 4.6 ms of the 5 ms period,
-  // so on a shared 2-core test machine (load ~8) some periods are lost to scheduling: at most
-  // 15 % of the periods without a cycle (measured 4-12 %), and every cycle that ran carried one
-  // sync read and one sync write and gave one joint state.
+  // so on a 2-core test machine some periods are lost to scheduling: at most 15 % of the periods
+  // without a cycle (measured 4-12 %; ctest runs it alone, RUN_SERIAL), and every cycle that ran
+  // carried one sync read and one sync write and gave one joint state.
   EXPECT_LE(missed, 0.15 * periods);
   EXPECT_GE(sync_reads, 0.85 * expected);
   EXPECT_NEAR(sync_writes, sync_reads, 0.01 * sync_reads + 2);
