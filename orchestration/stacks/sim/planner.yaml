@@ -11,10 +11,6 @@ embodiment:
 # A track attention stops reporting (the sudden cuboid once passed, a track while its graph
 # grows) leaves the map after 3 s.
 obstacle_forget_time: 3.0
-# ...unless it lies within 0.6 m of the robot (the body's half-length and the legs' reach): the ToF
-# looks ahead, so an obstacle beside or under the body is out of view, not gone (seed 324 turned
-# onto the forgotten cuboid 0.3 m away and fell).
-obstacle_keep_distance: 0.6
 # The assembled LRF sweeps are not used: walking, they put false steps of 6-18 cm into the cells
 # straight ahead at 1.5-5 m (the base's motion over a 2 s sweep is not compensated) and the legs
 # into the cells under the body, so that the path was blocked after every sweep (main job, seed 42:

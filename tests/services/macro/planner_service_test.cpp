@@ -492,15 +492,14 @@ TEST(PlannerService, AddsLrfSweepsToTheMapCountsAFallAndItsMapAndPathAreRecorded
 }
 
 // obstacle_forget_time: a track attention stops reporting leaves the map after that long; a track
-// still reported stays, and so does one within obstacle_keep_distance of the robot (out of view
-// beside the body).
+// still reported stays.
 TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReported) {
   Watcher watch;
   auto& p = watch.participant();
   ipc::Publisher<v1::TopologicalMap> map_pub(p, registry::require_topic(topic::kTopologicalMap));
   ipc::Publisher<v1::PoseWithCovariance> pose_pub(p, registry::require_topic(topic::kPose));
   ipc::Publisher<v1::Affordances> aff_pub(p, registry::require_topic(topic::kAffordances));
-  Service service("planner_forget_it", "obstacle_forget_time: 1.0\nobstacle_keep_distance: 0.5\n");
+  Service service("planner_forget_it", "obstacle_forget_time: 1.0\n");
   for (const bool matched : {map_pub.wait_for_subscribers(1, 20000ms), pose_pub.wait_for_subscribers(1, 20000ms),
                              aff_pub.wait_for_subscribers(1, 20000ms)})
     ASSERT_TRUE(matched) << service.output();
@@ -521,14 +520,10 @@ TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReported) {
     ob->set_height(0.1);
     aff_pub.publish(aff);
   };
-  // Tracks 3 (0.9 m from the robot beyond its footprint) and 5 (0.2 m) reported for
-  // 0.5 s, then silent; track 4 reported all along.
+  // Track 3 reported for 0.5 s, then silent; track 4 reported all along.
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < 3500ms) {
-    if (std::chrono::steady_clock::now() - t0 < 500ms) {
-      report(3, 1.0);
-      report(5, -0.3);
-    }
+    if (std::chrono::steady_clock::now() - t0 < 500ms) report(3, 1.0);
     report(4, 2.0);
     std::this_thread::sleep_for(50ms);
     if (std::chrono::steady_clock::now() - t0 < 1200ms) {
@@ -537,5 +532,4 @@ TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReported) {
   }
   EXPECT_NE(service.output().find("obstacle 3: forgotten"), std::string::npos) << service.output();
   EXPECT_EQ(service.output().find("obstacle 4: forgotten"), std::string::npos) << service.output();
-  EXPECT_EQ(service.output().find("obstacle 5: forgotten"), std::string::npos) << service.output();
 }

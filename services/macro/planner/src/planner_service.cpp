@@ -191,9 +191,6 @@ class PlannerService : public node::Node {
                  "In lock-step: wall time a pose waits for the affordances");
     s.add_double("obstacle_forget_time", 0.0, Range::at_least(0), "s",
                  "An obstacle track not reported for this long leaves the map (0: never)");
-    s.add_double("obstacle_keep_distance", 0.0, Range::at_least(0), "m",
-                 "An obstacle whose footprint is this close to the robot is not forgotten (beside or under the body "
-                 "it is out of the ToF's view, not gone)");
     s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
                  "An obstacle track that moved or grew less than this is not re-reported to the map");
     s.add_double("experience_step", 0.3, Range::positive(), "m",
@@ -294,7 +291,6 @@ class PlannerService : public node::Node {
     off_path_distance_ = p.get_double("off_path_distance");
     obstacle_update_distance_ = p.get_double("obstacle_update_distance");
     obstacle_forget_time_ = seconds(p.get_double("obstacle_forget_time"));
-    obstacle_keep_distance_ = p.get_double("obstacle_keep_distance");
     affordance_stream_ = node::StampedStream<v1::Affordances>(seconds(p.get_double("lockstep.affordance_delay")).count(), 256);
     lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
     pending_.clear();
@@ -561,10 +557,7 @@ class PlannerService : public node::Node {
   }
 
   // Attention reports an obstacle track while it sees it; one not reported for obstacle_forget_time
-  // is forgotten (the robot's short-term memory of unpredictable obstacles, Th. 4.2.2's s_unp),
-  // unless its footprint lies within obstacle_keep_distance of the robot: the ToF looks ahead, so
-  // an obstacle beside or under the body is out of view. (Main job, seed 324: the sudden cuboid,
-  // reported in fragments, was forgotten 0.3 m from the robot, which turned onto it and fell.)
+  // is forgotten (the robot's short-term memory of unpredictable obstacles, Th. 4.2.2's s_unp).
   void forget_obstacles() {
     if (obstacle_forget_time_.count() <= 0) return;
     bool forgot = false;
@@ -575,14 +568,6 @@ class PlannerService : public node::Node {
       }
       const auto& known = map_.obstacles();
       const auto ob = std::find_if(known.begin(), known.end(), [&](const auto& o) { return o.id == it->first; });
-      if (ob != known.end() && pose_ && obstacle_keep_distance_ > 0) {
-        const Eigen::Vector2d off =
-            ((pose_->translation().head<2>() - ob->center).cwiseAbs() - ob->half_size).cwiseMax(0.0);
-        if (off.norm() <= obstacle_keep_distance_) {
-          ++it;
-          continue;
-        }
-      }
       if (ob != known.end()) {
         const cm::ObstacleReport gone = *ob;
         map_.clear_obstacle(gone.id);
@@ -881,7 +866,6 @@ class PlannerService : public node::Node {
   double off_path_distance_ = 0.5;
   double obstacle_update_distance_ = 0.05;
   std::chrono::nanoseconds obstacle_forget_time_{0};
-  double obstacle_keep_distance_ = 0;  // m
   std::unordered_map<std::uint32_t, node::Time> obstacle_seen_;  // last report of each obstacle track
   std::uint64_t map_revision_in_ = 0;
 
