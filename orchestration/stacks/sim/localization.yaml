@@ -5,7 +5,7 @@
 # and yaw follow the odometry (health: "constrained [z roll pitch]"); walls and obstacles in view
 # constrain the rest. The values are the defaults (services/meso/README.md lists every key) but for
 # the matcher's independent_matches and prior_floor_*: the ~1 % leg odometry is trusted over the
-# GNG-lagged match frame by frame (bench/localization uses the same values).
+# GNG-lagged match frame by frame (bench/localization uses prior_floor_* and independent_matches 0.1).
 robot_description: ""     # the default felis_cat.yaml
 odometry_rate: 50.0        # Hz, /meso/localization/odometry (the registry's rate)
 pose_rate: 10.0            # Hz, poses between topology frames
@@ -25,7 +25,10 @@ matcher:
   gng_lag: 9.0             # frames (eta1 0.08, about one sample per node per frame)
   lag_scale: 0.002         # m
   robust_scale: 0.02       # m, Cauchy
-  independent_matches: 0.1
+  # 0.1 until the odometry learnt its gyro's bias standing still; since, the match made the pose
+  # worse than the odometry alone: replayed on the main job's seeds 321-330 (felis_bench_localization_replay),
+  # final x-y error mean 0.158 m at 0.1, 0.096 at 0.02, 0.079 at 0.005, odometry alone 0.072 m.
+  independent_matches: 0.005
   prior_floor_translation: 0.001  # m per frame
   prior_floor_rotation: 0.001     # rad per frame (yaw)
   prior_floor_tilt: 1.0e-4        # rad per frame (roll, pitch)
