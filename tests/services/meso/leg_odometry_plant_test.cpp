@@ -189,6 +189,17 @@ void print(std::uint64_t seed, const Figures& f) {
       f.fell ? ", FELL" : "");
 }
 
+// The main job's walk: S_STIM 1 on its rough ground, the antisymmetric turn at up to 0.2 rad/s.
+Walk main_job_walk() {
+  Walk how;
+  how.speed_stimulus = 1;
+  how.turn_amplitude = 0.2;
+  how.turn_period = 40;
+  how.rough = true;
+  how.turn_antisymmetric = true;
+  return how;
+}
+
 constexpr double kSeconds = 15.0;
 constexpr std::uint64_t kEvaluationSeed = 101;
 constexpr std::uint64_t kSlowWalkEvaluationSeed = 401;
@@ -213,13 +224,7 @@ TEST(LegOdometryPlant, StraightWalkOnFlatGroundWithinFivePercentOfGroundTruth) {
 // feet drag through their swing under load; before the slip test against the inertial prediction
 // the odometry read this walk 10-16 % short (seed 401: -13.9 %, final error 8.8 %).
 TEST(LegOdometryPlant, SlowTurningWalkOnRoughGroundWithinThreePercentOfGroundTruth) {
-  Walk how;
-  how.speed_stimulus = 1;
-  how.turn_amplitude = 0.2;
-  how.turn_period = 40;
-  how.rough = true;
-  how.turn_antisymmetric = true;
-  const Figures f = walk(kSlowWalkEvaluationSeed, 60, how);
+  const Figures f = walk(kSlowWalkEvaluationSeed, 60, main_job_walk());
   print(kSlowWalkEvaluationSeed, f);
   ASSERT_FALSE(f.fell);
   ASSERT_GT(f.true_walked, 5.0) << "S_STIM 1 walks about 0.1 m/s";
@@ -237,12 +242,7 @@ TEST(LegOdometryPlant, SlowTurningWalkOnRoughGroundWithinThreePercentOfGroundTru
 // heading instead (gyro_calibration_time infinite) 0.15 / -0.23 / -2.16 deg, 0.091 / 0.103 /
 // 0.098 m.
 TEST(LegOdometryPlant, AStandingStartCalibratesTheGyroAndTheHeadingHoldsWithinADegreeAndAHalfOverAMinute) {
-  Walk how;
-  how.speed_stimulus = 1;
-  how.turn_amplitude = 0.2;
-  how.turn_period = 40;
-  how.rough = true;
-  how.turn_antisymmetric = true;
+  Walk how = main_job_walk();
   how.stand_seconds = 2.0;
   for (const std::uint64_t seed : {405u, 406u, 407u}) {
     const Figures f = walk(seed, 62, how);
