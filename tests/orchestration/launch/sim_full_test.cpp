@@ -1,7 +1,7 @@
 // The whole stack under `felis launch` (orchestration/stacks/sim_full.yaml: simulation, HAL sim
 // backends, attention, locomotion, localization, planner, behaviour, recorder) on
 // simulation/scenarios/stack_short.yaml: rough ground, a wall to go round, a cuboid appearing on
-// the way at 3 s, the goal 4.5 m ahead; 60 s simulated. The outcome is read from the recording
+// the way at 3 s, the goal 4.5 m ahead; 90 s simulated. The outcome is read from the recording
 // (/sim/scenario_result, /sim/ground_truth, attention's obstacles, the planner's paths), and two
 // runs of the same scenario and seed must record the same joint commands (SPEC §3). The runs'
 // directories (300 MB of log each) are removed when every test passed, kept otherwise (and with
