@@ -23,6 +23,25 @@ bool is_fastdds_file(const std::string& name) {
          name.rfind("fast_datasharing_", 0) == 0;
 }
 
+// Adds the paths under `prefix` that the process of /proc/<pid> (`proc`) has mapped or open.
+void add_paths_of_process(const fs::path& proc, const std::string& prefix, std::set<std::string>& used) {
+  std::ifstream maps(proc / "maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    const auto at = line.find(prefix);
+    if (at == std::string::npos) continue;
+    std::string path = line.substr(at);
+    if (const auto del = path.find(" (deleted)"); del != std::string::npos) path.resize(del);
+    used.insert(path);
+  }
+  std::error_code fd_ec;
+  for (const auto& fd : fs::directory_iterator(proc / "fd", fd_ec)) {
+    std::error_code link_ec;
+    const auto target = fs::read_symlink(fd.path(), link_ec);
+    if (!link_ec && target.string().rfind(prefix, 0) == 0) used.insert(target.string());
+  }
+}
+
 // Every /dev/shm path some process of this host has mapped or open, as far as /proc lets us see.
 std::set<std::string> paths_in_use(const fs::path& dir) {
   std::set<std::string> used;
@@ -31,21 +50,7 @@ std::set<std::string> paths_in_use(const fs::path& dir) {
   for (const auto& proc : fs::directory_iterator("/proc", ec)) {
     const std::string pid = proc.path().filename();
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream maps(proc.path() / "maps");
-    std::string line;
-    while (std::getline(maps, line)) {
-      const auto at = line.find(prefix);
-      if (at == std::string::npos) continue;
-      std::string path = line.substr(at);
-      if (const auto del = path.find(" (deleted)"); del != std::string::npos) path.resize(del);
-      used.insert(path);
-    }
-    std::error_code fd_ec;
-    for (const auto& fd : fs::directory_iterator(proc.path() / "fd", fd_ec)) {
-      std::error_code link_ec;
-      const auto target = fs::read_symlink(fd.path(), link_ec);
-      if (!link_ec && target.string().rfind(prefix, 0) == 0) used.insert(target.string());
-    }
+    add_paths_of_process(proc.path(), prefix, used);
   }
   return used;
 }
@@ -85,6 +90,13 @@ void sweep_stale_shm_once() {
       spdlog::info("ipc: removed {} unused Fast DDS shared-memory files ({:.1f} MB) of exited processes",
                    r.removed.size(), static_cast<double>(r.bytes_freed) / 1e6);
   });
+}
+
+std::set<std::string> shm_files_of_this_process(const fs::path& dir) {
+  std::set<std::string> paths, names;
+  add_paths_of_process("/proc/self", dir.string() + "/", paths);
+  for (const auto& p : paths) names.insert(fs::path(p).filename());
+  return names;
 }
 
 std::string mapping_of(const void* address) {

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -34,27 +33,6 @@ using felis::testing::eventually;
 std::set<std::string> shm_files() {
   std::set<std::string> out;
   for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) out.insert(e.path().filename());
-  return out;
-}
-
-// /dev/shm files this process has open or mapped. Fast DDS may open a live participant's port
-// files in the background after construction, so such files can appear next to the killed peer's.
-std::set<std::string> shm_files_of_this_process() {
-  std::set<std::string> out;
-  const std::string prefix = "/dev/shm/";
-  for (const auto& fd : std::filesystem::directory_iterator("/proc/self/fd")) {
-    std::error_code ec;
-    const auto target = std::filesystem::read_symlink(fd.path(), ec).string();
-    if (!ec && target.rfind(prefix, 0) == 0) out.insert(target.substr(prefix.size()));
-  }
-  std::ifstream maps("/proc/self/maps");
-  for (std::string line; std::getline(maps, line);) {
-    const auto at = line.find(prefix);
-    if (at == std::string::npos) continue;
-    std::string name = line.substr(at + prefix.size());
-    if (const auto del = name.find(" (deleted)"); del != std::string::npos) name.resize(del);
-    out.insert(name);
-  }
   return out;
 }
 
@@ -158,7 +136,8 @@ TEST(IpcIntegration, SharedMemoryLeftByAKilledProcessIsReclaimedAndLiveSegmentsA
     peer.wait_exit(5s);
   }
   std::set<std::string> left;
-  const auto ours = shm_files_of_this_process();
+  // Fast DDS may open the live participant's port files in the background after the snapshot.
+  const auto ours = ipc::shm_files_of_this_process();
   for (const auto& f : shm_files())
     if (!before.count(f) && !ours.count(f)) left.insert(f);
   ASSERT_FALSE(left.empty()) << "the killed process left no files: nothing to test";

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ ShmSweepResult sweep_stale_shm(const std::filesystem::path& dir = "/dev/shm",
 // sweep_stale_shm() on /dev/shm the first time it is called in this process; later calls do
 // nothing. Participants call it before creating their own segments.
 void sweep_stale_shm_once();
+
+// Names of the files in `dir` that this process has open or mapped (what the sweep keeps for it).
+std::set<std::string> shm_files_of_this_process(const std::filesystem::path& dir = "/dev/shm");
 
 // Name of the file mapped at `address` in this process ("" if anonymous or unmapped);
 // lets tests prove that a received frame lives in a writer's data-sharing segment.
