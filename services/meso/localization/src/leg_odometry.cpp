@@ -202,11 +202,13 @@ const OdometryEstimate& step_leg_odometry(const LegOdometry& odometry, LegOdomet
   }
   // Stillness needs the legs' joint velocities (the servos report them); without, no
   // calibration. Other joints (the neck, the LRF tilts) move without turning the base.
-  e.still = in.imu_valid && !in.joint_velocities.empty() && gyro.norm() <= p.still_angular_rate;
-  for (std::size_t l = 0; l < kOdometryLegs && e.still; ++l) {
-    e.still = e.stance[l];
-    for (const int j : odometry.legs[l].joints) e.still = e.still && std::abs(in.joint_velocities[j]) <= p.still_joint_velocity;
-  }
+  const auto leg_still = [&](std::size_t l) {
+    return e.stance[l] && std::all_of(odometry.legs[l].joints.begin(), odometry.legs[l].joints.end(), [&](int j) {
+             return std::abs(in.joint_velocities[j]) <= p.still_joint_velocity;
+           });
+  };
+  e.still = in.imu_valid && !in.joint_velocities.empty() && gyro.norm() <= p.still_angular_rate &&
+            leg_still(0) && leg_still(1) && leg_still(2) && leg_still(3);
 
   if (!state.initialized && !in.imu_valid) {
     // odom is defined by the first tick with an orientation: nothing to report until then.

@@ -211,9 +211,9 @@ class LocalizationService : public node::Node {
     s.add_double("odometry.heading_time_constant", o.heading_time_constant, Range::closed(0, 1e9), "s",
                  "Complementary filter: gyro over shorter times, AHRS yaw over longer (0: AHRS only, 1e9: gyro only)");
     s.add_double("odometry.still_angular_rate", o.still_angular_rate, Range::closed(0, 10), "rad/s",
-                 "Standing still (the gyro reads its bias): gyro norm at most this, four legs in stance, joints slow");
+                 "Standing still (the gyro reads its bias): gyro norm at most this, four legs in stance, leg joints slow");
     s.add_double("odometry.still_joint_velocity", o.still_joint_velocity, Range::closed(0, 10), "rad/s",
-                 "Standing still: every joint at most this fast");
+                 "Standing still: every leg joint at most this fast");
     s.add_double("odometry.gyro_calibration_time", o.gyro_calibration_time, Range::closed(0, 1e9), "s",
                  "Standing still this long calibrates the gyro's bias (1e9: never)");
     s.add_double("odometry.gyro_bias_time_constant", o.gyro_bias_time_constant, Range::closed(1e-3, 1e9), "s",

@@ -110,7 +110,7 @@ struct LegOdometryParams {
   double heading_time_constant = 1.0;  // s, gyro over shorter times, AHRS yaw over longer ones
   // Standing still and the gyro's bias (see above).
   double still_angular_rate = 0.05;    // rad/s, gyro norm (the turn-on bias is ~0.005 rad/s per axis)
-  double still_joint_velocity = 0.05;  // rad/s, every joint (encoder noise ~0.01 rad/s)
+  double still_joint_velocity = 0.05;  // rad/s, every leg joint (encoder noise ~0.01 rad/s)
   double gyro_calibration_time = 1.0;  // s of standing still after which the bias is trusted
   double gyro_bias_time_constant = 60.0;  // s, the running mean's horizon
   double calibrated_heading_time_constant = 300.0;  // s, the AHRS pull once calibrated
