@@ -1,6 +1,7 @@
 // felis_bench_behaviour: commanded vs achieved walking on the plant (JSON lines, one per run and a
 // summary per S_STIM). Per S_STIM of the grid and commanded turning rate, the locomotion core
-// (the steering parameters, config/steering.yaml) walks flat ground for --seconds through the
+// (the steering parameters, config/steering.yaml) walks flat ground (or, with --world rough, the
+// main job's 3 cm rough ground, seeded by the run's seed) for --seconds through the
 // sensor models, turning rate tracked as the locomotion service tracks a walking provision's;
 // achieved: the mean forward speed along the heading and the mean turning rate after --settle s.
 // Then the peer of the behaviour network, the interpolation of the reference table
@@ -37,10 +38,17 @@ double yaw_of(const felis::sim::PlantState& s) {
   return std::atan2(r(1, 0), r(0, 0));
 }
 
+// The main job's rough ground (simulation/scenarios/default.yaml) without its flat start: a slow
+// turn stays within 1 m of the start.
+constexpr const char* kRoughWorld = "{kind: rough, amplitude: 0.03, size: 16, wavelength: 1.2, flat_radius: 0}";
+
 Walk walk(const felis::robot::RobotDescription& robot, const felis::locomotion::LocomotionParams& params,
-          double s_stim, double turning_rate, std::uint64_t seed, double seconds, double settle) {
+          const std::string& world, double s_stim, double turning_rate, std::uint64_t seed, double seconds,
+          double settle) {
   felis::sim::Scenario s = felis::sim::parse_scenario(
-      "name: behaviour_bench\nseed: 1\nduration: 1\nworld: {kind: flat}\nstart: {x: 0, y: 0, yaw_deg: 0}\n", "bench");
+      "name: behaviour_bench\nseed: 1\nduration: 1\nworld: " + std::string(world == "rough" ? kRoughWorld : "{kind: flat}") +
+          "\nstart: {x: 0, y: 0, yaw_deg: 0}\n",
+      "bench");
   s.seed = seed;
   s.duration = seconds;
   felis::sim::RunnerParams rp;
@@ -80,7 +88,7 @@ int main(int argc, char** argv) {
   std::vector<double> stimuli = {0.5, 1.0, 1.5, 2.0}, rates = {-0.3, -0.1, 0.0, 0.1, 0.3}, speeds = {0.06, 0.08, 0.12, 0.2};
   std::vector<std::uint64_t> seeds = {201, 202}, peer_seeds = {301, 302};
   double seconds = 20, settle = 5;
-  std::string params_file = FELIS_STEERING_PARAMS;
+  std::string params_file = FELIS_STEERING_PARAMS, world = "flat";
   CLI::App app{"felis_bench_behaviour: commanded vs achieved sagittal speed and turning rate of the locomotion core "
                "on the plant, over a grid of S_STIM and turning rates, and the reference-table interpolation peer "
                "(JSON lines)"};
@@ -97,6 +105,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seconds", seconds, "Simulated seconds per run")->capture_default_str()->check(CLI::Range(2.0, 600.0));
   app.add_option("--settle", settle, "Seconds before the judged part")->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  app.add_option("--world", world, "Ground of every run: flat, or the main job's 3 cm rough ground (seeded by --seeds)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"flat", "rough"}));
   app.add_option("--params", params_file, "Locomotion parameter file")->capture_default_str()->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (settle >= seconds) {
@@ -111,11 +122,11 @@ int main(int argc, char** argv) {
     for (const double s : stimuli)
       for (const double rate : rates)
         for (const auto seed : seeds) {
-          const Walk w = walk(robot, params, s, rate, seed, seconds, settle);
+          const Walk w = walk(robot, params, world, s, rate, seed, seconds, settle);
           std::snprintf(line, sizeof line,
-                        "{\"kind\":\"grid\",\"speed_stimulus\":%.3f,\"commanded_turning_rate\":%.4f,\"seed\":%llu,"
+                        "{\"kind\":\"grid\",\"world\":\"%s\",\"speed_stimulus\":%.3f,\"commanded_turning_rate\":%.4f,\"seed\":%llu,"
                         "\"sagittal_speed\":%.4f,\"turning_rate\":%.4f,\"turning_ratio\":%.3f,\"fell\":%s}",
-                        s, rate, static_cast<unsigned long long>(seed), w.speed, w.turning,
+                        world.c_str(), s, rate, static_cast<unsigned long long>(seed), w.speed, w.turning,
                         rate != 0 ? w.turning / rate : 0.0, w.fell ? "true" : "false");
           std::cout << line << std::endl;
         }
@@ -123,11 +134,11 @@ int main(int argc, char** argv) {
     for (const double v : speeds)
       for (const auto seed : peer_seeds) {
         const double s = felis::behavior::stimulus_for_speed(refs, v);
-        const Walk w = walk(robot, params, s, 0.0, seed, seconds, settle);
+        const Walk w = walk(robot, params, world, s, 0.0, seed, seconds, settle);
         std::snprintf(line, sizeof line,
-                      "{\"kind\":\"interpolation\",\"commanded_sagittal_speed\":%.4f,\"speed_stimulus\":%.3f,"
+                      "{\"kind\":\"interpolation\",\"world\":\"%s\",\"commanded_sagittal_speed\":%.4f,\"speed_stimulus\":%.3f,"
                       "\"seed\":%llu,\"sagittal_speed\":%.4f,\"error\":%.4f,\"relative_error\":%.3f,\"fell\":%s}",
-                      v, s, static_cast<unsigned long long>(seed), w.speed, w.speed - v, (w.speed - v) / v,
+                      world.c_str(), v, s, static_cast<unsigned long long>(seed), w.speed, w.speed - v, (w.speed - v) / v,
                       w.fell ? "true" : "false");
         std::cout << line << std::endl;
       }

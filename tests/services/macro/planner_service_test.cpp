@@ -491,9 +491,10 @@ TEST(PlannerService, AddsLrfSweepsToTheMapCountsAFallAndItsMapAndPathAreRecorded
   std::filesystem::remove(log);
 }
 
-// obstacle_forget_time: a track attention stops reporting leaves the map after that long; a track
-// still reported stays.
-TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReported) {
+// obstacle_forget_time: a track attention stops reporting in view leaves the map after that long;
+// a track still reported stays, and so do a track a fragment of it keeps reporting and tracks out
+// of attention's view (behind the robot, under its head).
+TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReportedInView) {
   Watcher watch;
   auto& p = watch.participant();
   ipc::Publisher<v1::TopologicalMap> map_pub(p, registry::require_topic(topic::kTopologicalMap));
@@ -508,28 +509,40 @@ TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReported) {
   auto start_pose = pose(0.4, 0.0, 0.0);
   pose_pub.publish(start_pose);
   std::this_thread::sleep_for(300ms);
-  const auto report = [&](std::uint32_t id, double x) {
-    v1::Affordances aff;
-    aff.mutable_header()->set_frame_id("base_link");
+  const auto add = [](v1::Affordances& aff, std::uint32_t id, double x, double y) {
     auto* ob = aff.add_obstacles();
     ob->set_id(id);
     ob->mutable_position()->set_x(x);
+    ob->mutable_position()->set_y(y);
     ob->mutable_size()->set_x(0.2);
     ob->mutable_size()->set_y(0.2);
     ob->mutable_size()->set_z(0.1);
     ob->set_height(0.1);
-    aff_pub.publish(aff);
   };
-  // Track 3 reported for 0.5 s, then silent; track 4 reported all along.
+  // Tracks 3 (1 m ahead), 5 (1 m behind), 6 (0.3 m ahead, under the head) and 7 (1 m ahead, 1 m
+  // to the left) reported for 0.5 s, then silent; track 4 reported all along, and track 8, a
+  // fragment overlapping 7.
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < 3500ms) {
-    if (std::chrono::steady_clock::now() - t0 < 500ms) report(3, 1.0);
-    report(4, 2.0);
+    v1::Affordances aff;
+    aff.mutable_header()->set_frame_id("base_link");
+    if (std::chrono::steady_clock::now() - t0 < 500ms) {
+      add(aff, 3, 1.0, 0.0);
+      add(aff, 5, -1.0, 0.0);
+      add(aff, 6, 0.3, 0.0);
+      add(aff, 7, 1.0, 1.0);
+    }
+    add(aff, 4, 2.0, 0.0);
+    add(aff, 8, 1.1, 1.1);
+    aff_pub.publish(aff);
     std::this_thread::sleep_for(50ms);
     if (std::chrono::steady_clock::now() - t0 < 1200ms) {
       ASSERT_EQ(service.output().find("obstacle 3: forgotten"), std::string::npos) << "forgotten too early";
     }
   }
-  EXPECT_NE(service.output().find("obstacle 3: forgotten"), std::string::npos) << service.output();
-  EXPECT_EQ(service.output().find("obstacle 4: forgotten"), std::string::npos) << service.output();
+  const std::string out = service.output();
+  EXPECT_NE(out.find("obstacle 3: forgotten (not reported for 1.0 s in view)"), std::string::npos) << out;
+  for (const char* kept : {"obstacle 4: forgotten", "obstacle 5: forgotten", "obstacle 6: forgotten",
+                           "obstacle 7: forgotten", "obstacle 8: forgotten"})
+    EXPECT_EQ(out.find(kept), std::string::npos) << kept << "\n" << out;
 }
