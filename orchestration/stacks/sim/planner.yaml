@@ -8,8 +8,8 @@ map_source: height_field_file
 map_file: default_map.txt
 embodiment:
   max_slope: 25.0   # deg
-# A track attention stops reporting in view (a track while its graph grows, false bumps of the
-# rough ground) leaves the map after 3 s. Beside or under the head, behind or far away it stays:
+# A track attention stops reporting (a track while its graph grows, false bumps of the rough
+# ground) leaves the map after 3 s, unless it is under the head (obstacle_memory_distance 0.6 m):
 # on seed 334 the cuboid, forgotten while the robot stood next to it, was walked into (fall).
 obstacle_forget_time: 3.0
 # The assembled LRF sweeps are not used: walking, they put false steps of 6-18 cm into the cells

@@ -5,10 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
-#include <string>
-#include <utility>
-#include <vector>
 #include <random>
 
 namespace {
@@ -19,9 +15,8 @@ using felis::cognitive_map::grid_map;
 using felis::cognitive_map::Label;
 using felis::cognitive_map::MapNode;
 using felis::cognitive_map::footprints_overlap;
-using felis::cognitive_map::in_view;
+using felis::cognitive_map::under_the_head;
 using felis::cognitive_map::ObstacleReport;
-using felis::cognitive_map::ObstacleView;
 using felis::cognitive_map::Traversal;
 using Eigen::Vector2d;
 
@@ -110,41 +105,21 @@ TEST(CognitiveMap, ObstacleReportBlocksItsFootprintRaisesCostAroundItAndClears) 
   EXPECT_NEAR(map.segment_cost({0.2, 1.5}, {2.8, 1.5}), before, 1e-12);
 }
 
-// Attention's view from the base (ObstacleView's defaults: 0.6-3 m, +-80 deg): ahead and to the
-// side in view; under the head, behind, far away or beyond the side out of it.
-TEST(ObstacleView, AnObstacleIsInViewAheadAndNotUnderTheHeadBehindOrFar) {
-  const ObstacleView view;
+TEST(ObstacleMemory, UnderTheHeadMeansTheFootprintWithinTheDistanceOfTheBase) {
   const Eigen::Vector2d base(1.0, 2.0);
-  const double yaw = std::numbers::pi / 2;  // facing +y
-  const auto at = [&](double ahead, double left) {
-    return ObstacleReport{1, base + Eigen::Vector2d(-left, ahead), {0.1, 0.1}};
-  };
-  EXPECT_TRUE(in_view(view, base, yaw, at(1.0, 0.0)));
-  EXPECT_TRUE(in_view(view, base, yaw, at(1.0, 1.0)));
-  EXPECT_TRUE(in_view(view, base, yaw, at(2.8, -0.5)));
-  EXPECT_FALSE(in_view(view, base, yaw, at(0.65, 0.0)));  // nearest point 0.55 m away
-  EXPECT_FALSE(in_view(view, base, yaw, at(-1.0, 0.0)));
-  EXPECT_FALSE(in_view(view, base, yaw, at(3.2, 0.0)));
-  EXPECT_FALSE(in_view(view, base, yaw, at(0.1, 1.5)));   // 86 deg off the heading
-  EXPECT_TRUE(in_view(view, base, yaw + 2 * std::numbers::pi, at(1.0, 0.0)));  // yaw wraps
+  const ObstacleReport box{1, {1.5, 2.0}, {0.1, 0.2}};  // nearest point 0.4 m ahead
+  EXPECT_TRUE(under_the_head(base, 0.6, box));
+  EXPECT_FALSE(under_the_head(base, 0.35, box));
+  EXPECT_TRUE(under_the_head({1.5, 2.1}, 1e-9, box));  // inside the footprint
+  EXPECT_FALSE(under_the_head({1.0, 1.0}, 0.6, box));  // 0.89 m off its corner
 }
 
-TEST(ObstacleView, FootprintsOverlapWithinTheGapAndRefusesBadViewsByField) {
+TEST(ObstacleMemory, FootprintsOverlapWithinTheGap) {
   const ObstacleReport a{1, {0, 0}, {0.2, 0.1}};
   EXPECT_TRUE(footprints_overlap(a, {2, {0.25, 0.1}, {0.1, 0.05}}, 0.0));
   EXPECT_FALSE(footprints_overlap(a, {2, {0.45, 0.0}, {0.1, 0.05}}, 0.0));
   EXPECT_TRUE(footprints_overlap(a, {2, {0.45, 0.0}, {0.1, 0.05}}, 0.1));
   EXPECT_FALSE(footprints_overlap(a, {2, {0.0, 0.5}, {0.1, 0.1}}, 0.1));
-  for (const auto& [field, bad] : std::vector<std::pair<std::string, ObstacleView>>{
-           {"near", {-0.1, 3.0, 1.0}}, {"far", {1.0, 0.5, 1.0}}, {"half_angle", {0.6, 3.0, 0.0}},
-           {"half_angle", {0.6, 3.0, 4.0}}, {"far", {0.6, NAN, 1.0}}}) {
-    try {
-      bad.validate();
-      ADD_FAILURE() << "accepted a bad " << field;
-    } catch (const std::invalid_argument& error) {
-      EXPECT_NE(std::string(error.what()).find(field), std::string::npos) << error.what();
-    }
-  }
 }
 
 TEST(CognitiveMap, FailuresLowerTheSuccessEstimateAndRaiseTheCost) {

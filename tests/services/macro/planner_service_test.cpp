@@ -491,10 +491,10 @@ TEST(PlannerService, AddsLrfSweepsToTheMapCountsAFallAndItsMapAndPathAreRecorded
   std::filesystem::remove(log);
 }
 
-// obstacle_forget_time: a track attention stops reporting in view leaves the map after that long;
-// a track still reported stays, and so do a track a fragment of it keeps reporting and tracks out
-// of attention's view (behind the robot, under its head).
-TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReportedInView) {
+// obstacle_forget_time: a track attention stops reporting leaves the map after that long, behind
+// the robot too; a track still reported stays, and so do a track a fragment of it keeps
+// reporting and a track under the head (obstacle_memory_distance), out of attention's view.
+TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReportedUnlessUnderTheHead) {
   Watcher watch;
   auto& p = watch.participant();
   ipc::Publisher<v1::TopologicalMap> map_pub(p, registry::require_topic(topic::kTopologicalMap));
@@ -541,8 +541,9 @@ TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReportedInView) {
     }
   }
   const std::string out = service.output();
-  EXPECT_NE(out.find("obstacle 3: forgotten (not reported for 1.0 s in view)"), std::string::npos) << out;
-  for (const char* kept : {"obstacle 4: forgotten", "obstacle 5: forgotten", "obstacle 6: forgotten",
-                           "obstacle 7: forgotten", "obstacle 8: forgotten"})
+  for (const char* gone : {"obstacle 3: forgotten (not reported for 1.0 s)", "obstacle 5: forgotten"})
+    EXPECT_NE(out.find(gone), std::string::npos) << gone << "\n" << out;
+  for (const char* kept : {"obstacle 4: forgotten", "obstacle 6: forgotten", "obstacle 7: forgotten",
+                           "obstacle 8: forgotten"})
     EXPECT_EQ(out.find(kept), std::string::npos) << kept << "\n" << out;
 }

@@ -28,9 +28,10 @@ void ScenarioDriver::reset(const sim::PeriodMeasurements& m) {
 }
 
 void ScenarioDriver::command(const sim::PeriodMeasurements& m, double speed_stimulus, double direction,
-                             std::vector<sim::JointCommand>& commands, double turning_rate) {
+                             std::vector<sim::JointCommand>& commands, double turning_rate, double lateral) {
   in_.speed_stimulus = speed_stimulus;
   in_.direction = direction;
+  in_.lateral = lateral;
   in_.turning_rate = turning_rate;
   for (std::size_t j = 0; j < model_.joint_count; ++j) {
     in_.joint_position[j] = m.joints[j].position;

@@ -6,7 +6,6 @@
 #include <cassert>
 #include <cmath>
 #include <mutex>
-#include <numbers>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -70,23 +69,9 @@ double obstacle_reach(const Embodiment& e, const ObstacleReport& o) {
   return o.half_size.norm() + std::sqrt(2.0) * e.obstacle_margin + kInfluenceSigmas * e.obstacle_influence;
 }
 
-void ObstacleView::validate() const {
-  const auto fail = [](const char* field, double v, const char* why) {
-    throw std::invalid_argument(std::string("obstacle view: ") + field + ": " + std::to_string(v) + " " + why);
-  };
-  if (!std::isfinite(near) || near < 0) fail("near", near, "must be finite and >= 0");
-  if (!std::isfinite(far) || far <= near) fail("far", far, "must be finite and > near");
-  if (!std::isfinite(half_angle) || half_angle <= 0 || half_angle > std::numbers::pi)
-    fail("half_angle", half_angle, "must be in (0, pi]");
-}
-
-bool in_view(const ObstacleView& view, const Eigen::Vector2d& base, double yaw, const ObstacleReport& o) {
-  assert(std::isfinite(yaw));
-  if (box_distance(base, o.center, o.half_size) < view.near) return false;
-  const Eigen::Vector2d d = o.center - base;
-  if (d.norm() > view.far) return false;
-  const double bearing = std::remainder(std::atan2(d.y(), d.x()) - yaw, 2 * std::numbers::pi);
-  return std::abs(bearing) <= view.half_angle;
+bool under_the_head(const Eigen::Vector2d& base, double near, const ObstacleReport& o) {
+  assert(near >= 0);
+  return box_distance(base, o.center, o.half_size) < near;
 }
 
 bool footprints_overlap(const ObstacleReport& a, const ObstacleReport& b, double gap) {

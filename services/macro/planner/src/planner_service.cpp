@@ -191,14 +191,9 @@ class PlannerService : public node::Node {
                  "In lock-step: wall time a pose waits for the affordances");
     s.add_double("obstacle_forget_time", 0.0, Range::at_least(0), "s",
                  "An obstacle track not reported for this long leaves the map (0: never)");
-    const cm::ObstacleView v;
-    s.add_double("obstacle_view.near", v.near, Range::at_least(0), "m",
+    s.add_double("obstacle_memory_distance", 0.6, Range::at_least(0), "m",
                  "An obstacle whose footprint comes closer to the base is under the head, out of attention's view: "
                  "its forget clock stops");
-    s.add_double("obstacle_view.far", v.far, Range::positive(), "m",
-                 "An obstacle farther from the base is out of view: its forget clock stops");
-    s.add_double("obstacle_view.half_angle", v.half_angle * 180 / std::numbers::pi, Range::closed(1, 180), "deg",
-                 "An obstacle farther off the heading is out of view: its forget clock stops");
     s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
                  "An obstacle track that moved or grew less than this is not re-reported to the map");
     s.add_double("experience_step", 0.3, Range::positive(), "m",
@@ -283,10 +278,6 @@ class PlannerService : public node::Node {
     n.max_steps = p.get_int("neural.max_steps");
     const std::string& kind = p.get_string("planner");
     try {
-      obstacle_view_.near = p.get_double("obstacle_view.near");
-      obstacle_view_.far = p.get_double("obstacle_view.far");
-      obstacle_view_.half_angle = p.get_double("obstacle_view.half_angle") * std::numbers::pi / 180.0;
-      obstacle_view_.validate();
       map_ = cm::CognitiveMap(e);
       if (kind == "neural")
         planner_ = std::make_unique<NeuralPlanner>(n);
@@ -303,6 +294,7 @@ class PlannerService : public node::Node {
     off_path_distance_ = p.get_double("off_path_distance");
     obstacle_update_distance_ = p.get_double("obstacle_update_distance");
     obstacle_forget_time_ = seconds(p.get_double("obstacle_forget_time"));
+    obstacle_memory_distance_ = p.get_double("obstacle_memory_distance");
     affordance_stream_ = node::StampedStream<v1::Affordances>(seconds(p.get_double("lockstep.affordance_delay")).count(), 256);
     lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
     pending_.clear();
@@ -572,15 +564,14 @@ class PlannerService : public node::Node {
   }
 
   // Attention reports an obstacle track while it sees it, or a fragment of it; one not reported
-  // for obstacle_forget_time while in view is forgotten (the robot's short-term memory of
-  // unpredictable obstacles, Th. 4.2.2's s_unp). Out of view, silence says nothing: the clock stops.
+  // for obstacle_forget_time is forgotten (the robot's short-term memory of unpredictable
+  // obstacles, Th. 4.2.2's s_unp), unless it is under the head, where silence says nothing.
   void forget_obstacles() {
     if (obstacle_forget_time_.count() <= 0) return;
     if (pose_) {
       const Eigen::Vector2d base = pose_->translation().head<2>();
-      const double yaw = std::atan2((*pose_)(1, 0), (*pose_)(0, 0));
       for (const auto& o : map_.obstacles())
-        if (!cm::in_view(obstacle_view_, base, yaw, o)) obstacle_seen_[o.id] = event_time();
+        if (cm::under_the_head(base, obstacle_memory_distance_, o)) obstacle_seen_[o.id] = event_time();
     }
     bool forgot = false;
     for (auto it = obstacle_seen_.begin(); it != obstacle_seen_.end();) {
@@ -594,7 +585,7 @@ class PlannerService : public node::Node {
         const cm::ObstacleReport gone = *ob;
         map_.clear_obstacle(gone.id);
         if (graph_ && !graph_stale_) update_costs(*graph_, map_, gone.center, influence_radius(gone.half_size));
-        log().info("obstacle {}: forgotten (not reported for {:.1f} s in view)", gone.id,
+        log().info("obstacle {}: forgotten (not reported for {:.1f} s)", gone.id,
                    std::chrono::duration<double>(obstacle_forget_time_).count());
         forgot = true;
       }
@@ -888,7 +879,7 @@ class PlannerService : public node::Node {
   double off_path_distance_ = 0.5;
   double obstacle_update_distance_ = 0.05;
   std::chrono::nanoseconds obstacle_forget_time_{0};
-  cm::ObstacleView obstacle_view_;
+  double obstacle_memory_distance_ = 0.6;
   std::unordered_map<std::uint32_t, node::Time> obstacle_seen_;  // last report of each obstacle track
   std::uint64_t map_revision_in_ = 0;
 

@@ -121,6 +121,8 @@ void visit(LocomotionParams& p, Visitor&& v) {
            "touchdown ends the swing after the PF burst fell below this (0: off)");
   v.scalar("max_swing_time", p.max_swing_time, Range::positive(), "s", "swing time-out");
   v.scalar("turn_gain", p.turn_gain, Range::closed(-1, 1), "rad", "hip_z per unit direction");
+  v.scalar("coronal_gain", p.coronal_gain, Range::closed(-0.5, 0.5), "rad",
+           "hip_x per unit lateral: swing steps that way, stance pushes back (right legs mirrored)");
   v.flag("turn_antisymmetric", p.turn_antisymmetric, "right legs' hip_z turn takes the opposite angle");
   v.scalar("turn_kp", p.turn_kp, Range::at_least(0), "s/rad", "turning-rate feedback, proportional");
   v.scalar("turn_ki", p.turn_ki, Range::at_least(0), "1/rad", "turning-rate feedback, integral (heading hold)");

@@ -163,6 +163,7 @@ void validate(const LocomotionParams& p) {
                                 " (expected > min_swing_time " + std::to_string(p.min_swing_time) +
                                 ")");
   }
+  if (!std::isfinite(p.coronal_gain)) throw std::invalid_argument("locomotion: coronal_gain: not finite");
   if (!std::isfinite(p.turn_gain) || !std::isfinite(p.turn_gain_injured)) {
     throw std::invalid_argument("locomotion: turn_gain, turn_gain_injured: not finite");
   }
@@ -252,6 +253,8 @@ InputCheck check_inputs(const LocomotionModel& m, const LocomotionInputs& in) {
   if (in.speed_stimulus < 0) return {InputStatus::kOutOfRange, "speed_stimulus", -1};
   if (!std::isfinite(in.direction)) return {InputStatus::kNotFinite, "direction", -1};
   if (std::abs(in.direction) > 1) return {InputStatus::kOutOfRange, "direction", -1};
+  if (!std::isfinite(in.lateral)) return {InputStatus::kNotFinite, "lateral", -1};
+  if (std::abs(in.lateral) > 1) return {InputStatus::kOutOfRange, "lateral", -1};
   if (!std::isfinite(in.turning_rate)) return {InputStatus::kNotFinite, "turning_rate", -1};
   if (std::isinf(in.yaw_rate)) return {InputStatus::kNotFinite, "yaw_rate", -1};
   if (in.joint_position.size() != m.joint_count) {
@@ -473,10 +476,12 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
       s.outputs.joint_torque[ju] = 0;
       s.outputs.joint_target[ju] = std::clamp(m.q_ref[ju] + offset, m.lower[ju], m.upper[ju]);
     };
-    hold(lj.hip_x, 0.0);
+    // Coronal walking (README): the right legs' hip_x axes are the left legs' mirrored, so the
+    // right legs take the opposite angle for the feet to step the same way.
+    const bool right = i == 1 || i == 3;
+    hold(lj.hip_x, p.coronal_gain * in.lateral * (leg.swing ? 1.0 : -1.0) * (right ? -1.0 : 1.0));
     // Turning (README): the hips turn one way in swing and back in stance, so the stance legs
     // rotate the body (fore and hind feet sit on opposite sides of their hip_z axes).
-    const bool right = i == 1 || i == 3;
     const double side = p.turn_antisymmetric && right ? -1.0 : 1.0;
     hold(lj.hip_z, -turn_gain * s.direction * (fore ? 1.0 : -1.0) * (leg.swing ? 1.0 : -1.0) * side);
   }

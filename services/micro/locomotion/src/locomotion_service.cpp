@@ -56,6 +56,8 @@ class LocomotionService : public node::Node {
                  "Turning rate of the default provision");
     s.add_double("max_turning_rate", 0.5, Range::closed(0.01, 10), "rad/s",
                  "Turning rate that maps to direction 1 (hip_z turn_gain)");
+    s.add_double("max_coronal_speed", 0.05, Range::closed(0.001, 10), "m/s",
+                 "Coronal speed that maps to lateral 1 (hip_x coronal_gain)");
     s.add_double("sensor_timeout", 0.05, Range::closed(0.005, 10), "s",
                  "No joint state for this long: command the stand posture");
     s.add_double("command_valid_for", 0.1, Range::closed(0.005, 10), "s",
@@ -101,6 +103,7 @@ class LocomotionService : public node::Node {
     default_provision_.set_speed_stimulus(p.get_double("default_walking_provision.speed_stimulus"));
     default_provision_.set_turning_rate(p.get_double("default_walking_provision.turning_rate"));
     max_turning_rate_ = p.get_double("max_turning_rate");
+    max_coronal_speed_ = p.get_double("max_coronal_speed");
     sensor_timeout_ = seconds(p.get_double("sensor_timeout"));
     state_every_ = p.get_int("state_every");
     provision_deadline_ = registry::require_topic(topic::kWalkingProvision).deadline;
@@ -149,9 +152,10 @@ class LocomotionService : public node::Node {
     provision_sub_ = create_subscription<v1::WalkingProvision>(
         topic::kWalkingProvision, [this](const v1::WalkingProvision& m) {
           if (!std::isfinite(m.speed_stimulus()) || m.speed_stimulus() < 0 ||
-              !std::isfinite(m.turning_rate())) {
+              !std::isfinite(m.turning_rate()) || !std::isfinite(m.coronal_speed())) {
             throw std::invalid_argument("speed_stimulus " + std::to_string(m.speed_stimulus()) +
                                         ", turning_rate " + std::to_string(m.turning_rate()) +
+                                        ", coronal_speed " + std::to_string(m.coronal_speed()) +
                                         " (expected finite, S_STIM >= 0)");
           }
           if (lockstep()) {
@@ -264,6 +268,7 @@ class LocomotionService : public node::Node {
     in_.speed_stimulus = wp->speed_stimulus();
     in_.direction = std::clamp(wp->turning_rate() / max_turning_rate_, -1.0, 1.0);
     in_.turning_rate = wp->turning_rate();
+    in_.lateral = std::clamp(wp->coronal_speed() / max_coronal_speed_, -1.0, 1.0);
     const InputCheck check = check_inputs(*model_, in_);
     if (!check.ok()) {
       publish_stand(m.header().stamp_ns());
@@ -419,6 +424,7 @@ class LocomotionService : public node::Node {
   std::chrono::milliseconds provision_deadline_{0};
   bool default_enabled_ = false;
   double max_turning_rate_ = 0.5;
+  double max_coronal_speed_ = 0.05;
   nanoseconds sensor_timeout_{0};
   std::int64_t state_every_ = 1;
   node::Time last_joint_state_{0};  // node clock: sim time under --use-sim-time

@@ -26,9 +26,9 @@ class ScenarioDriver {
   void injure(const std::string& leg);
   // One control period: readings in, position goals of every joint out. `turning_rate` (rad/s,
   // +: left) is tracked with the IMU's yaw rate, as the locomotion service tracks a walking
-  // provision's; 0 holds the heading.
+  // provision's; 0 holds the heading. `lateral` in [-1, 1] steps sideways (+: left).
   void command(const sim::PeriodMeasurements& m, double speed_stimulus, double direction,
-               std::vector<sim::JointCommand>& commands, double turning_rate = 0);
+               std::vector<sim::JointCommand>& commands, double turning_rate = 0, double lateral = 0);
   // Back to the initial state in the measured posture (a walk that resumes after standing).
   void reset(const sim::PeriodMeasurements& m);
   const locomotion::LocomotionState& state() const { return state_; }

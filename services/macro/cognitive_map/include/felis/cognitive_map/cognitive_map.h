@@ -79,19 +79,13 @@ struct ObstacleReport {
 // margin and the s_unp Gaussian cut at 4 sigma): the radius to pass to planner::update_costs.
 double obstacle_reach(const Embodiment& embodiment, const ObstacleReport& obstacle);
 
-// Where attention sees the ground from the base (Th. A.2.1: four ToF sensors in the head, 0.41 m
-// ahead of the base and 20 deg down, about +-90 deg across; the neck only pitches). Attention's
-// silence about an obstacle outside this region says nothing about it, so the planner keeps it
-// (the short-term memory of s_unp, Th. 4.2.2): beside and under the head, behind, far away.
-struct ObstacleView {
-  double near = 0.6;        // m, base to the footprint's nearest point: closer is under the head
-  double far = 3.0;         // m, base to the footprint's centre
-  double half_angle = 1.4;  // rad either side of the heading, to the footprint's centre
-  // Throws std::invalid_argument naming the field: not finite, near < 0, far <= near, half_angle
-  // outside (0, pi].
-  void validate() const;
-};
-bool in_view(const ObstacleView& view, const Eigen::Vector2d& base, double yaw, const ObstacleReport& obstacle);
+// An obstacle next to the base is under the head, out of attention's view (Th. A.2.1: four ToF
+// sensors in the head, 0.41 m ahead of the base and 20 deg down; the neck only pitches), so
+// attention's silence about it says nothing and the planner keeps it (the short-term memory of
+// s_unp, Th. 4.2.2). Elsewhere silence forgets, behind the robot too: the rough ground's false
+// reports would otherwise pile up out of view (seed 341: 0.8 m tracks behind the robot closed the
+// way round the barrier).
+bool under_the_head(const Eigen::Vector2d& base, double near, const ObstacleReport& obstacle);
 // The footprints, each grown by `gap`, intersect: attention's tracks of one obstacle often come
 // in fragments under new ids, and a fragment is news of the whole.
 bool footprints_overlap(const ObstacleReport& a, const ObstacleReport& b, double gap);

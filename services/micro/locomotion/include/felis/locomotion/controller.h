@@ -14,7 +14,7 @@
 // Per tick: ground forces over body weight -> swing/stance state per leg -> RG (Eq. 3.15-3.19)
 // -> PF (Eq. 3.27-3.28) -> stimulation laws of the leg's phase (App. B, Eq. 3.29-3.38) -> Hill
 // muscles -> hip_y and knee torques -> position targets (Th. 3.3.6.3). hip_x and hip_z hold the
-// reference posture (hip_z turned by `direction`, README).
+// reference posture (hip_z turned by `direction`, hip_x stepped sideways by `lateral`, README).
 #pragma once
 
 #include <array>
@@ -97,6 +97,10 @@ struct LocomotionParams {
   // tuned sets (false) only steers through asymmetric contacts. true: the right legs take the
   // opposite angle, and the stance legs rotate the body about the vertical (README, "Turning").
   bool turn_antisymmetric = false;
+  // Coronal walking (not from the thesis, README "Coronal walking"): rad of hip_x per unit of
+  // `lateral`; the feet step that way in swing and push back in stance, left and right legs
+  // mirrored, so that the stance legs carry the body sideways.
+  double coronal_gain = 0.08;
   double body_weight = 0;          // N; 0: total mass of the description times 9.81
   // F_j = foot force / (load_share x body weight): 1/4 would make F_j ~ 1 for a leg carrying its
   // static share, the scale on which App. B's products F^A F^B switch the stance muscles.
@@ -171,6 +175,7 @@ LocomotionModel make_locomotion_model(const robot::RobotDescription& robot,
 struct LocomotionInputs {
   double speed_stimulus = 0;            // S_STIM (Eq. 3.15-3.17), >= 0
   double direction = 0;                 // turning command in [-1, 1] (+: left)
+  double lateral = 0;                   // coronal command in [-1, 1] (+: left, base_link +y)
   std::vector<double> joint_position;   // rad, per joint of the description
   std::vector<double> joint_velocity;   // rad/s, per joint (informative; the muscles use q)
   PerLeg foot_force{};                  // N, normal ground force per leg (lf, rf, lh, rh)
