@@ -1,7 +1,7 @@
 # Planners over the cognitive map (Th. 4.2): the planning graph (Alg. 9), the neural planner
 # (FT + SP-BT) and the Dijkstra/A* reference behind one Planner interface. No IPC.
 felis_library(felis_planner
-  SOURCES src/planning_graph.cpp src/graph_search.cpp src/neural_planner.cpp
+  SOURCES src/planning_graph.cpp src/graph_search.cpp src/neural_planner.cpp src/progress_monitor.cpp
   PUBLIC_LINK felis_cognitive_map Eigen3::Eigen)
 
 # The planner service (node shell over the cores); the binary is felis_planner.

@@ -1,6 +1,7 @@
 # Tests of the macro-scope cores (cognitive map, planners) and the planner service.
 felis_test(cognitive_map_test SOURCES cognitive_map_test.cpp LINK felis_cognitive_map)
 felis_test(planner_test SOURCES planner_test.cpp LINK felis_planner)
+felis_test(progress_monitor_test SOURCES progress_monitor_test.cpp LINK felis_planner)
 
 # The planner service as a real process (private network namespace): a synthetic topological map,
 # pose, goals and an obstacle in, paths and the cognitive map out.

@@ -359,6 +359,52 @@ TEST(PlannerService, ReadsItsMapFromANodeFile) {
   std::filesystem::remove(file);
 }
 
+// progress.window: a robot that stays put with a path to follow is stuck against something
+// attention does not report; a contact obstacle goes ahead of its body, never forgotten, and the
+// planner plans round it. Walking along, it is not stuck.
+TEST(PlannerService, NoProgressPlacesAContactObstacleAheadAndReplans) {
+  const std::string file = felis::testing::temp_path("planner_stuck") + ".txt";
+  std::ofstream(file) << node_file_text();
+  Watcher watch;
+  ipc::Publisher<v1::PoseWithCovariance> pose_pub(watch.participant(), registry::require_topic(topic::kPose));
+  ipc::Publisher<v1::Goal> goal_pub(watch.participant(), registry::require_topic(topic::kGoal));
+  Service service("planner_stuck", "planner: astar\nmap_source: height_field_file\nmap_file: " + file +
+                                       "\nprogress.window: 1.0\nobstacle_forget_time: 0.5\n");
+  ASSERT_TRUE(pose_pub.wait_for_subscribers(1, 20000ms)) << service.output();
+  ASSERT_TRUE(goal_pub.wait_for_subscribers(1, 20000ms)) << service.output();
+  std::this_thread::sleep_for(500ms);
+  auto g = goal(3.6, 0.0);
+  goal_pub.publish(g);
+  // Walking along at 0.3 m/s for 1.5 s: progress.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < 1500ms) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto p = pose(0.4, -0.3 * t, -std::numbers::pi / 2);
+    pose_pub.publish(p);
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(eventually([&] { return watch.path_count() >= 1; }, 10000ms)) << service.output();
+  EXPECT_EQ(service.output().find("no progress"), std::string::npos) << service.output();
+  // Standing at (0.4, -0.45) facing -y for 2 s: stuck once the window is spanned.
+  const std::size_t before = watch.path_count();
+  const auto t1 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t1 < 2000ms) {
+    auto p = pose(0.4, -0.45, -std::numbers::pi / 2);
+    pose_pub.publish(p);
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(eventually([&] { return service.output().find("contact obstacle 3221225472 at (0.40, -0.80)") !=
+                                      std::string::npos; },
+                         5000ms))
+      << service.output();
+  ASSERT_TRUE(eventually([&] { return watch.path_count() > before; }, 5000ms)) << service.output();
+  EXPECT_NE(service.output().find("(no progress for 1.0 s: contact obstacle 3221225472 ahead)"), std::string::npos)
+      << service.output();
+  std::this_thread::sleep_for(1000ms);
+  EXPECT_EQ(service.output().find("obstacle 3221225472: forgotten"), std::string::npos) << service.output();
+  std::filesystem::remove(file);
+}
+
 TEST(PlannerService, RefusesAMissingOrBadNodeFileWithItsLine) {
   {
     Service service("planner_nofile", "map_source: height_field_file\n");

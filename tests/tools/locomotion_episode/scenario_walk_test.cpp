@@ -78,4 +78,33 @@ TEST(ScenarioWalk, SteeringTurnsTheWayTheTurningRateSays) {
     const double commanded = rate * 20.0 * 180.0 / std::numbers::pi;
     EXPECT_NEAR(turned, commanded, 0.3 * std::abs(commanded)) << "turning rate " << rate;
   }
+}// Coronal walking (locomotion README): lateral +-1 at S_STIM 1 walks sideways, along the body's
+// y axis, the commanded way. `felis bench behaviour --laterals`, seeds 3 and 201 over 15 s from
+// the start: 0.053-0.056 m/s (the body yaws away from the step by 0.5-0.6 rad meanwhile, README);
+// here seed 4 (0.053-0.057 m/s by the bench).
+TEST(ScenarioWalk, LateralWalksSidewaysTheWayItSays) {
+  const auto params = felis::locomotion::load_locomotion_params(FELIS_STEERING);
+  for (const double lateral : {1.0, -1.0}) {
+    felis::sim::Scenario s = scenario("flat_walk.yaml", 15.0);
+    s.seed = 4;
+    felis::sim::RunnerParams rp;
+    rp.tof_rate = 0;
+    rp.lrf = false;
+    felis::sim::Runner run(robot(), s, rp);
+    felis::tools::ScenarioDriver driver(robot(), params);
+    auto commands = run.commands();
+    double sideways = 0;
+    Eigen::Vector2d prev = run.truth().base.position.head<2>();
+    while (!run.finished() && !run.fallen()) {
+      driver.command(run.measurements(), 1.0, 0.0, commands, 0.0, lateral);
+      run.set_commands(commands);
+      run.step();
+      const Eigen::Matrix3d r = run.truth().base.orientation.toRotationMatrix();
+      const Eigen::Vector2d p = run.truth().base.position.head<2>();
+      sideways += (p - prev).dot(Eigen::Vector2d(r(0, 1), r(1, 1)).normalized());
+      prev = p;
+    }
+    EXPECT_FALSE(run.fallen()) << lateral;
+    EXPECT_GT(sideways * lateral / 15.0, 0.045) << "lateral " << lateral << ": " << sideways << " m";
+  }
 }

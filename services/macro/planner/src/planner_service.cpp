@@ -33,6 +33,7 @@
 #include "felis/planner/neural_planner.h"
 #include "felis/planner/planner.h"
 #include "felis/planner/planning_graph.h"
+#include "felis/planner/progress_monitor.h"
 #include "felis/v1/navigation.pb.h"
 #include "felis/v1/perception.pb.h"
 #include "felis/v1/sensors.pb.h"
@@ -196,6 +197,17 @@ class PlannerService : public node::Node {
                  "its forget clock stops");
     s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
                  "An obstacle track that moved or grew less than this is not re-reported to the map");
+    const ProgressParams pp;
+    s.add_double("progress.window", pp.window, Range::positive(), "s",
+                 "With a path to follow, a robot that stayed within progress.distance for this long is stuck: a "
+                 "contact obstacle goes ahead of its body and it replans");
+    s.add_double("progress.distance", pp.distance, Range::positive(), "m", "Movement within the window that is no progress");
+    s.add_double("progress.goal_radius", 0.5, Range::at_least(0), "m",
+                 "Within this of the goal (or the goal's tolerance, the larger) progress is not judged: the robot stands "
+                 "there on arrival");
+    s.add_double("progress.contact_ahead", 0.35, Range::at_least(0), "m",
+                 "Centre of the contact obstacle ahead of the base (the body is 0.54 m long)");
+    s.add_double("progress.contact_size", 0.2, Range::positive(), "m", "Side of the contact obstacle's square footprint");
     s.add_double("experience_step", 0.3, Range::positive(), "m",
                  "Every this much walked, the stretch counts as one success on the faces it crossed");
     s.add_double("fall_tilt", 45.0, Range::closed(1, 90), "deg",
@@ -295,6 +307,12 @@ class PlannerService : public node::Node {
     obstacle_update_distance_ = p.get_double("obstacle_update_distance");
     obstacle_forget_time_ = seconds(p.get_double("obstacle_forget_time"));
     obstacle_memory_distance_ = p.get_double("obstacle_memory_distance");
+    progress_.window = p.get_double("progress.window");
+    progress_.distance = p.get_double("progress.distance");
+    progress_goal_radius_ = p.get_double("progress.goal_radius");
+    contact_ahead_ = p.get_double("progress.contact_ahead");
+    contact_size_ = p.get_double("progress.contact_size");
+    reset_progress(progress_state_);
     affordance_stream_ = node::StampedStream<v1::Affordances>(seconds(p.get_double("lockstep.affordance_delay")).count(), 256);
     lockstep_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(seconds(p.get_double("lockstep.timeout")));
     pending_.clear();
@@ -469,8 +487,38 @@ class PlannerService : public node::Node {
       plan("first pose");
     } else if (path_.valid) {
       const double off = distance_to_path(pose_->translation().head<2>());
-      if (off > off_path_distance_) plan(fmt::format("robot {:.2f} m off the path", off));
+      if (off > off_path_distance_) {
+        plan(fmt::format("robot {:.2f} m off the path", off));
+      } else if (stuck()) {
+        const std::uint32_t id = report_contact();
+        plan(fmt::format("no progress for {:.1f} s: contact obstacle {} ahead", progress_.window, id));
+      }
     }
+  }
+
+  // Progress along the path (progress_monitor.h); not judged without a path or near the goal.
+  bool stuck() {
+    const Eigen::Vector2d here = pose_->translation().head<2>();
+    const Eigen::Vector2d goal(goal_->target().position().x(), goal_->target().position().y());
+    if (!path_.valid || (here - goal).norm() <= std::max(progress_goal_radius_, goal_->position_tolerance())) {
+      reset_progress(progress_state_);
+      return false;
+    }
+    const double t = std::chrono::duration<double>(event_time()).count();
+    return step_progress(progress_, progress_state_, t, here);
+  }
+
+  // A bumper's reading made from the pose: the robot pushes against something ahead of its body.
+  std::uint32_t report_contact() {
+    const Eigen::Vector2d here = pose_->translation().head<2>();
+    const Eigen::Vector2d ahead = (pose_->linear() * Eigen::Vector3d::UnitX()).head<2>().normalized();
+    const cm::ObstacleReport contact{kContactObstacleId + contacts_++, here + contact_ahead_ * ahead,
+                                     Eigen::Vector2d::Constant(0.5 * contact_size_)};
+    map_.report_obstacle(contact);
+    if (graph_ && !graph_stale_) update_costs(*graph_, map_, contact.center, influence_radius(contact.half_size));
+    log().warn("no progress for {:.1f} s at ({:.2f}, {:.2f}): contact obstacle {} at ({:.2f}, {:.2f}), never forgotten",
+               progress_.window, here.x(), here.y(), contact.id, contact.center.x(), contact.center.y());
+    return contact.id;
   }
 
   void on_map(const v1::TopologicalMap& m) {
@@ -535,7 +583,8 @@ class PlannerService : public node::Node {
       const Eigen::Vector2d half = r.cwiseAbs() * (0.5 * size.head<2>());
       const auto& known = map_.obstacles();
       for (const auto& k : known)
-        if (k.id != ob.id() && cm::footprints_overlap(k, {ob.id(), center, half}, obstacle_update_distance_))
+        if (k.id != ob.id() && k.id < kContactObstacleId &&
+            cm::footprints_overlap(k, {ob.id(), center, half}, obstacle_update_distance_))
           obstacle_seen_[k.id] = event_time();
       const auto it = std::find_if(known.begin(), known.end(), [&](const auto& o) { return o.id == ob.id(); });
       std::optional<cm::ObstacleReport> before;
@@ -571,7 +620,8 @@ class PlannerService : public node::Node {
     if (pose_) {
       const Eigen::Vector2d base = pose_->translation().head<2>();
       for (const auto& o : map_.obstacles())
-        if (cm::under_the_head(base, obstacle_memory_distance_, o)) obstacle_seen_[o.id] = event_time();
+        if (o.id < kContactObstacleId && cm::under_the_head(base, obstacle_memory_distance_, o))
+          obstacle_seen_[o.id] = event_time();
     }
     bool forgot = false;
     for (auto it = obstacle_seen_.begin(); it != obstacle_seen_.end();) {
@@ -880,6 +930,12 @@ class PlannerService : public node::Node {
   double obstacle_update_distance_ = 0.05;
   std::chrono::nanoseconds obstacle_forget_time_{0};
   double obstacle_memory_distance_ = 0.6;
+  // Contact obstacles (report_contact) take ids from here on, apart from attention's tracks.
+  static constexpr std::uint32_t kContactObstacleId = 0xC0000000u;
+  ProgressParams progress_;
+  ProgressState progress_state_;
+  double progress_goal_radius_ = 0.5, contact_ahead_ = 0.35, contact_size_ = 0.2;
+  std::uint32_t contacts_ = 0;
   std::unordered_map<std::uint32_t, node::Time> obstacle_seen_;  // last report of each obstacle track
   std::uint64_t map_revision_in_ = 0;
 

@@ -162,6 +162,7 @@ min_swing_time: 0.08
 swing_release: 0.5
 max_swing_time: 0.26545
 turn_gain: 0.2
+coronal_gain: 0.08
 turn_kp: 0.3
 turn_ki: 0.6
 turn_integral_limit: 1.0

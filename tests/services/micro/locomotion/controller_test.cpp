@@ -430,6 +430,38 @@ TEST(LocomotionController, DirectionTurnsHipZOneWayInStanceAndBackInSwing) {
   }
 }
 
+// Coronal walking (README): hip_x steps the foot the `lateral` way in swing and back in stance,
+// the right legs' angle mirrored because their hip_x axes are.
+TEST(LocomotionController, LateralStepsHipXThatWayInSwingAndBackInStanceMirroredOnTheRight) {
+  const LocomotionModel m = make_locomotion_model(robot_description(), LocomotionParams{});
+  LocomotionState s = make_locomotion_state(m);
+  LocomotionInputs in = standing_inputs(m, 1.0);
+  in.lateral = -0.5;
+  std::array<bool, kLegs> seen_swing{}, seen_stance{};
+  for (int k = 0; k < 400; ++k) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      in.foot_force[i] = s.legs[i].swing ? 0.0 : 15.0;
+      in.foot_contact[i] = !s.legs[i].swing;
+    }
+    const auto& out = step_locomotion(m, s, in);
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      const auto hip_x = static_cast<std::size_t>(m.legs[i].hip_x);
+      const bool right = i == 1 || i == 3;
+      const double sign = (s.legs[i].swing ? 1.0 : -1.0) * (right ? -1.0 : 1.0);
+      ASSERT_NEAR(out.joint_target[hip_x], m.q_ref[hip_x] - sign * 0.5 * m.params.coronal_gain, 1e-12)
+          << kLegNames[i] << " tick " << k;
+      (s.legs[i].swing ? seen_swing : seen_stance)[i] = true;
+    }
+  }
+  for (std::size_t i = 0; i < kLegs; ++i) EXPECT_TRUE(seen_swing[i] && seen_stance[i]) << kLegNames[i];
+  in.lateral = 0;
+  const auto& straight = step_locomotion(m, s, in);
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const auto hip_x = static_cast<std::size_t>(m.legs[i].hip_x);
+    EXPECT_DOUBLE_EQ(straight.joint_target[hip_x], m.q_ref[hip_x]) << kLegNames[i];
+  }
+}
+
 TEST(LocomotionController, TurningRateFeedbackSteersAgainstAMeasuredYawRate) {
   const LocomotionModel m = make_locomotion_model(robot_description(), unscheduled());
   LocomotionState s = make_locomotion_state(m);
@@ -486,6 +518,14 @@ TEST(LocomotionController, CheckInputsNamesTheBadField) {
   c = check_inputs(m, in);
   EXPECT_EQ(c.status, InputStatus::kOutOfRange);
   EXPECT_EQ(c.index, 2);
+  in = standing_inputs(m, 1.0);
+  in.lateral = 1.5;
+  c = check_inputs(m, in);
+  EXPECT_EQ(c.status, InputStatus::kOutOfRange);
+  EXPECT_STREQ(c.field, "lateral");
+  in.lateral = std::nan("");
+  EXPECT_EQ(check_inputs(m, in).status, InputStatus::kNotFinite);
+  in.lateral = 0;
   in.joint_position.pop_back();
   EXPECT_EQ(check_inputs(m, in).status, InputStatus::kWrongSize);
 }
