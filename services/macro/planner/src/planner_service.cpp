@@ -496,11 +496,13 @@ class PlannerService : public node::Node {
     }
   }
 
-  // Progress along the path (progress_monitor.h); not judged without a path or near the goal.
+  // Progress along the path (progress_monitor.h); not judged without a path, near the goal or
+  // fallen (seed 346 lay 0.8 m from the goal, and contact obstacles piled up round it).
   bool stuck() {
     const Eigen::Vector2d here = pose_->translation().head<2>();
     const Eigen::Vector2d goal(goal_->target().position().x(), goal_->target().position().y());
-    if (!path_.valid || (here - goal).norm() <= std::max(progress_goal_radius_, goal_->position_tolerance())) {
+    if (!path_.valid || fallen_ ||
+        (here - goal).norm() <= std::max(progress_goal_radius_, goal_->position_tolerance())) {
       reset_progress(progress_state_);
       return false;
     }
