@@ -9,8 +9,10 @@ map_file: default_map.txt
 embodiment:
   max_slope: 25.0   # deg
 # A track attention stops reporting (a track while its graph grows, false bumps of the rough
-# ground) leaves the map after 3 s, unless it is under the head (obstacle_memory_distance 0.6 m):
-# on seed 334 the cuboid, forgotten while the robot stood next to it, was walked into (fall).
+# ground) leaves the map after 3 s, also under the head (obstacle_memory_distance 0, the default):
+# with 0.6 m seed 334 of the main job no longer walked into the cuboid it had forgotten while
+# standing next to it, but stack_short (CI) kept attention's reports of its wall's end while
+# passing it and detoured past its 90 s.
 obstacle_forget_time: 3.0
 # The assembled LRF sweeps are not used: walking, they put false steps of 6-18 cm into the cells
 # straight ahead at 1.5-5 m (the base's motion over a 2 s sweep is not compensated) and the legs

@@ -14,7 +14,6 @@ using felis::cognitive_map::Embodiment;
 using felis::cognitive_map::grid_map;
 using felis::cognitive_map::Label;
 using felis::cognitive_map::MapNode;
-using felis::cognitive_map::footprints_overlap;
 using felis::cognitive_map::under_the_head;
 using felis::cognitive_map::ObstacleReport;
 using felis::cognitive_map::Traversal;
@@ -112,14 +111,6 @@ TEST(ObstacleMemory, UnderTheHeadMeansTheFootprintWithinTheDistanceOfTheBase) {
   EXPECT_FALSE(under_the_head(base, 0.35, box));
   EXPECT_TRUE(under_the_head({1.5, 2.1}, 1e-9, box));  // inside the footprint
   EXPECT_FALSE(under_the_head({1.0, 1.0}, 0.6, box));  // 0.89 m off its corner
-}
-
-TEST(ObstacleMemory, FootprintsOverlapWithinTheGap) {
-  const ObstacleReport a{1, {0, 0}, {0.2, 0.1}};
-  EXPECT_TRUE(footprints_overlap(a, {2, {0.25, 0.1}, {0.1, 0.05}}, 0.0));
-  EXPECT_FALSE(footprints_overlap(a, {2, {0.45, 0.0}, {0.1, 0.05}}, 0.0));
-  EXPECT_TRUE(footprints_overlap(a, {2, {0.45, 0.0}, {0.1, 0.05}}, 0.1));
-  EXPECT_FALSE(footprints_overlap(a, {2, {0.0, 0.5}, {0.1, 0.1}}, 0.1));
 }
 
 TEST(CognitiveMap, FailuresLowerTheSuccessEstimateAndRaiseTheCost) {

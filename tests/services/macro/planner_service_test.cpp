@@ -538,15 +538,16 @@ TEST(PlannerService, AddsLrfSweepsToTheMapCountsAFallAndItsMapAndPathAreRecorded
 }
 
 // obstacle_forget_time: a track attention stops reporting leaves the map after that long, behind
-// the robot too; a track still reported stays, and so do a track a fragment of it keeps
-// reporting and a track under the head (obstacle_memory_distance), out of attention's view.
+// the robot too, and so does one only a fragment overlapping it keeps being reported; a track
+// still reported stays, and so does a track under the head (obstacle_memory_distance), out of
+// attention's view.
 TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReportedUnlessUnderTheHead) {
   Watcher watch;
   auto& p = watch.participant();
   ipc::Publisher<v1::TopologicalMap> map_pub(p, registry::require_topic(topic::kTopologicalMap));
   ipc::Publisher<v1::PoseWithCovariance> pose_pub(p, registry::require_topic(topic::kPose));
   ipc::Publisher<v1::Affordances> aff_pub(p, registry::require_topic(topic::kAffordances));
-  Service service("planner_forget_it", "obstacle_forget_time: 1.0\n");
+  Service service("planner_forget_it", "obstacle_forget_time: 1.0\nobstacle_memory_distance: 0.6\n");
   for (const bool matched : {map_pub.wait_for_subscribers(1, 20000ms), pose_pub.wait_for_subscribers(1, 20000ms),
                              aff_pub.wait_for_subscribers(1, 20000ms)})
     ASSERT_TRUE(matched) << service.output();
@@ -587,9 +588,9 @@ TEST(PlannerService, ForgetsAnObstacleTrackNoLongerReportedUnlessUnderTheHead) {
     }
   }
   const std::string out = service.output();
-  for (const char* gone : {"obstacle 3: forgotten (not reported for 1.0 s)", "obstacle 5: forgotten"})
+  for (const char* gone : {"obstacle 3: forgotten (not reported for 1.0 s)", "obstacle 5: forgotten",
+                           "obstacle 7: forgotten"})
     EXPECT_NE(out.find(gone), std::string::npos) << gone << "\n" << out;
-  for (const char* kept : {"obstacle 4: forgotten", "obstacle 6: forgotten", "obstacle 7: forgotten",
-                           "obstacle 8: forgotten"})
+  for (const char* kept : {"obstacle 4: forgotten", "obstacle 6: forgotten", "obstacle 8: forgotten"})
     EXPECT_EQ(out.find(kept), std::string::npos) << kept << "\n" << out;
 }

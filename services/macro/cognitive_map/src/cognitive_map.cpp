@@ -74,11 +74,6 @@ bool under_the_head(const Eigen::Vector2d& base, double near, const ObstacleRepo
   return box_distance(base, o.center, o.half_size) < near;
 }
 
-bool footprints_overlap(const ObstacleReport& a, const ObstacleReport& b, double gap) {
-  assert(gap >= 0);
-  return ((a.center - b.center).cwiseAbs().array() <= (a.half_size + b.half_size).array() + 2 * gap).all();
-}
-
 void Embodiment::validate() const {
   require_in("max_slope", max_slope, 0.0, 1.5);
   require_in("max_step", max_step, 0.0, 1.0);

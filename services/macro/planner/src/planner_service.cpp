@@ -192,9 +192,9 @@ class PlannerService : public node::Node {
                  "In lock-step: wall time a pose waits for the affordances");
     s.add_double("obstacle_forget_time", 0.0, Range::at_least(0), "s",
                  "An obstacle track not reported for this long leaves the map (0: never)");
-    s.add_double("obstacle_memory_distance", 0.6, Range::at_least(0), "m",
+    s.add_double("obstacle_memory_distance", 0.0, Range::at_least(0), "m",
                  "An obstacle whose footprint comes closer to the base is under the head, out of attention's view: "
-                 "its forget clock stops");
+                 "its forget clock stops (0: off)");
     s.add_double("obstacle_update_distance", 0.1, Range::positive(), "m",
                  "An obstacle track that moved or grew less than this is not re-reported to the map");
     const ProgressParams pp;
@@ -584,10 +584,6 @@ class PlannerService : public node::Node {
       // The x-y bounding box in map of the base_link box turned by the robot's heading.
       const Eigen::Vector2d half = r.cwiseAbs() * (0.5 * size.head<2>());
       const auto& known = map_.obstacles();
-      for (const auto& k : known)
-        if (k.id != ob.id() && k.id < kContactObstacleId &&
-            cm::footprints_overlap(k, {ob.id(), center, half}, obstacle_update_distance_))
-          obstacle_seen_[k.id] = event_time();
       const auto it = std::find_if(known.begin(), known.end(), [&](const auto& o) { return o.id == ob.id(); });
       std::optional<cm::ObstacleReport> before;
       if (it != known.end()) {
@@ -614,12 +610,14 @@ class PlannerService : public node::Node {
     if (blocks_path) plan("obstacle " + std::to_string(blocking.front()) + " on the path");
   }
 
-  // Attention reports an obstacle track while it sees it, or a fragment of it; one not reported
-  // for obstacle_forget_time is forgotten (the robot's short-term memory of unpredictable
-  // obstacles, Th. 4.2.2's s_unp), unless it is under the head, where silence says nothing.
+  // Attention reports an obstacle track while it sees it; one not reported for
+  // obstacle_forget_time is forgotten (the robot's short-term memory of unpredictable obstacles,
+  // Th. 4.2.2's s_unp), unless it is under the head, where silence says nothing. A fragment does
+  // not refresh an overlapping track: small reports inside a large false track of the rough
+  // ground kept it, and the way round stack_short's wall closed (seed 7 missed its goal).
   void forget_obstacles() {
     if (obstacle_forget_time_.count() <= 0) return;
-    if (pose_) {
+    if (pose_ && obstacle_memory_distance_ > 0) {
       const Eigen::Vector2d base = pose_->translation().head<2>();
       for (const auto& o : map_.obstacles())
         if (o.id < kContactObstacleId && cm::under_the_head(base, obstacle_memory_distance_, o))
@@ -931,7 +929,7 @@ class PlannerService : public node::Node {
   double off_path_distance_ = 0.5;
   double obstacle_update_distance_ = 0.05;
   std::chrono::nanoseconds obstacle_forget_time_{0};
-  double obstacle_memory_distance_ = 0.6;
+  double obstacle_memory_distance_ = 0.0;
   // Contact obstacles (report_contact) take ids from here on, apart from attention's tracks.
   static constexpr std::uint32_t kContactObstacleId = 0xC0000000u;
   ProgressParams progress_;

@@ -86,9 +86,6 @@ double obstacle_reach(const Embodiment& embodiment, const ObstacleReport& obstac
 // reports would otherwise pile up out of view (seed 341: 0.8 m tracks behind the robot closed the
 // way round the barrier).
 bool under_the_head(const Eigen::Vector2d& base, double near, const ObstacleReport& obstacle);
-// The footprints, each grown by `gap`, intersect: attention's tracks of one obstacle often come
-// in fragments under new ids, and a fragment is news of the whole.
-bool footprints_overlap(const ObstacleReport& a, const ObstacleReport& b, double gap);
 
 // A mesh edge with its attributes (felis.v1.CognitiveMap.Edge).
 struct EdgeInfo {
