@@ -478,7 +478,7 @@ const LocomotionOutputs& step_locomotion(const LocomotionModel& m, LocomotionSta
     };
     // Coronal walking (README): the right legs' hip_x axes are the left legs' mirrored, so the
     // right legs take the opposite angle for the feet to step the same way.
-    const bool right = i == 1 || i == 3;
+    const bool right = !is_left(i);
     hold(lj.hip_x, p.coronal_gain * in.lateral * (leg.swing ? 1.0 : -1.0) * (right ? -1.0 : 1.0));
     // Turning (README): the hips turn one way in swing and back in stance, so the stance legs
     // rotate the body (fore and hind feet sit on opposite sides of their hip_z axes).

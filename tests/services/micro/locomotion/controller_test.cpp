@@ -446,8 +446,7 @@ TEST(LocomotionController, LateralStepsHipXThatWayInSwingAndBackInStanceMirrored
     const auto& out = step_locomotion(m, s, in);
     for (std::size_t i = 0; i < kLegs; ++i) {
       const auto hip_x = static_cast<std::size_t>(m.legs[i].hip_x);
-      const bool right = i == 1 || i == 3;
-      const double sign = (s.legs[i].swing ? 1.0 : -1.0) * (right ? -1.0 : 1.0);
+      const double sign = (s.legs[i].swing ? 1.0 : -1.0) * (is_left(i) ? 1.0 : -1.0);
       ASSERT_NEAR(out.joint_target[hip_x], m.q_ref[hip_x] - sign * 0.5 * m.params.coronal_gain, 1e-12)
           << kLegNames[i] << " tick " << k;
       (s.legs[i].swing ? seen_swing : seen_stance)[i] = true;

@@ -81,10 +81,11 @@ double obstacle_reach(const Embodiment& embodiment, const ObstacleReport& obstac
 
 // An obstacle next to the base is under the head, out of attention's view (Th. A.2.1: four ToF
 // sensors in the head, 0.41 m ahead of the base and 20 deg down; the neck only pitches), so
-// attention's silence about it says nothing and the planner keeps it (the short-term memory of
-// s_unp, Th. 4.2.2). Elsewhere silence forgets, behind the robot too: the rough ground's false
-// reports would otherwise pile up out of view (seed 341: 0.8 m tracks behind the robot closed the
-// way round the barrier).
+// attention's silence about it says nothing and the planner, with obstacle_memory_distance > 0,
+// keeps it (the short-term memory of s_unp, Th. 4.2.2; off in the stacks, services/macro/README.md).
+// Elsewhere silence forgets, behind the robot too: the rough ground's false reports would
+// otherwise pile up out of view (seed 341: 0.8 m tracks behind the robot closed the way round
+// the barrier).
 bool under_the_head(const Eigen::Vector2d& base, double near, const ObstacleReport& obstacle);
 
 // A mesh edge with its attributes (felis.v1.CognitiveMap.Edge).
